@@ -1,0 +1,121 @@
+//! One full integrator step (softdyn-integrator): pair evaluation in parallel, serial reduction,
+//! particle and cell update, neighbour-list check.
+//!
+//! Packings: jittered FCC lattices of N = 1000 (5 x 5 x 10 cells) and N = 10000
+//! (10 x 10 x 25 cells) spheres, nearest-neighbour distance 1.09, diameters uniform in
+//! [0.92, 1.08], sites jittered by up to 0.003 per axis: packing fraction 0.575, every nearest
+//! pair (gaps 0.01 ... 0.17 d) within the cut-off 0.25 d. Material of the paper
+//! (kappa = 1e-3, h0 = 2e-3, alpha = 8, t_i = 0.1), the `faithful` numerics (Gear, explicit
+//! contact update, dt = 0.2 t_M, skin 0.1 d), cell under P = 1 with t_cell = 0.5 t_i.
+//! Each case with all modes (`FullModel`, sliding and rotation) and the normal mode alone
+//! (`NormalModel`), in rayon pools of 1 and 2 threads. Throughput = pairs within the cut-off
+//! (pair updates per step). Results: docs/parts/performance-integrator.md.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use softdyn::cell::{Cell, NeighbourParams};
+use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Scheme};
+use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, System};
+
+const CUTOFF: f64 = 0.25;
+const SKIN: f64 = 0.1;
+const TI: f64 = 0.1;
+
+/// A jittered FCC packing of `4 nx ny nz` spheres (see the module docs).
+fn fcc(cells: [usize; 3], seed: u64) -> (Particles, Cell) {
+    let (a_nn, d_min, d_max, jitter) = (1.09, 0.92, 1.08, 0.003);
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let a = a_nn * std::f64::consts::SQRT_2;
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let mut x = Vec::new();
+    for i in 0..cells[0] {
+        for j in 0..cells[1] {
+            for k in 0..cells[2] {
+                for b in &basis {
+                    let site = Vector3::new(i as f64 + b[0], j as f64 + b[1], k as f64 + b[2]);
+                    let jig = Vector3::from_fn(|_, _| rng.random_range(-jitter..=jitter));
+                    x.push((site + Vector3::repeat(0.25)) * a + jig);
+                }
+            }
+        }
+    }
+    let radii = (0..x.len())
+        .map(|_| 0.5 * rng.random_range(d_min..=d_max))
+        .collect();
+    let l = |n: usize| n as f64 * a;
+    let cell = Cell::new(l(cells[0]), l(cells[1]), l(cells[2]), d_max + CUTOFF + SKIN).unwrap();
+    (Particles::spheres(x, radii, TI), cell)
+}
+
+fn system<M: ContactModel>(model: M, cells: [usize; 3]) -> System<M> {
+    let (p, cell) = fcc(cells, 17);
+    let numerics = Numerics {
+        particle_scheme: ParticleScheme::Gear,
+        contact_scheme: Scheme::Explicit,
+        dt: 0.2 * model.material().maxwell_time(),
+        neighbours: NeighbourParams::new(CUTOFF, SKIN).unwrap(),
+        verify_list: false,
+    };
+    let drive = CellDrive {
+        pressure: Some(1.0),
+        shear: None,
+        response_time: 0.5 * TI,
+    };
+    let mut s = System::new(model, p, cell, drive, numerics).unwrap();
+    // A few steps so that every pair has been advanced once and the Gear history is filled.
+    s.run(5).unwrap();
+    s
+}
+
+fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
+    let mut group = c.benchmark_group(format!("step_{name}"));
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    for (n, cells) in [(1000, [5, 5, 10]), (10000, [10, 10, 25])] {
+        let base = system(model, cells);
+        let pairs = base.observables().pairs;
+        eprintln!(
+            "step_{name} N = {n}: {} particles, {pairs} pairs within the cut-off, phi = {:.3}",
+            base.particles.len(),
+            base.particles.solid_volume() / base.cell().volume()
+        );
+        group.throughput(Throughput::Elements(pairs as u64));
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut s = base.clone();
+            group.bench_with_input(
+                BenchmarkId::new(format!("{threads}_threads"), n),
+                &n,
+                |b, _| pool.install(|| b.iter(|| black_box(&mut s).step().unwrap())),
+            );
+        }
+    }
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let material = Material::reduced(1e-3, 2e-3, 8.0).unwrap();
+    bench_model(
+        c,
+        "all_modes",
+        FullModel::new(material, Modes::ALL).unwrap(),
+    );
+    bench_model(c, "normal", NormalModel::new(material).unwrap());
+}
+
+criterion_group!(step, benches);
+criterion_main!(step);

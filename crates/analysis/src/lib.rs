@@ -1,0 +1,46 @@
+//! softdyn-analysis: the creep time Delta from a run's strain history, sweep tables, the fit
+//! `Delta = b t_sep` and the paper's figures.
+//!
+//! Units are those of `MODEL.md`: time in Stokes times `t_St = 3 pi eta / P`, lengths in particle
+//! diameters `d`, stresses in the confining stress `P`; the strain `gamma` is dimensionless
+//! (1 = 100 %).
+//!
+//! - [`series`]: read `series.csv` ([`Series`]), with file/line/column errors;
+//! - [`linefit`]: least-squares lines and the O(n) best two-line split;
+//! - [`delta`]: [`analyze`] a series into an [`Analysis`] (`analysis.json`): state
+//!   (`flowing`, `arrested`, `no-creep`), Delta, both lines, residuals, quality;
+//! - [`sweep`]: [`SweepRow`] / `sweep.csv`, [`fit_b`] for `Delta = b t_sep`, grouping by h0;
+//! - [`plot`]: `gamma.png` (Fig. 2b), `delta_vs_h0.png` (Fig. 3), gamma(t) overlays (Figs. 2a, 4);
+//! - [`synthetic`]: strain histories with known answers (tests, benchmarks).
+//!
+//! ```
+//! use softdyn_analysis::{DeltaOptions, State, analyze, synthetic::CreepFlowCurve};
+//! let curve = CreepFlowCurve {
+//!     beta: 1.0, elastic_jump: 0.01, creep_rate: 2e-3, flow_rate: 4e-2, delta: 25.0,
+//!     knee: 0.0, noise: 2e-4, seed: 7, dt: 0.05, t_max: 80.0,
+//! };
+//! let a = analyze(&curve.series()?, &DeltaOptions::with_beta(1.0))?;
+//! assert_eq!(a.state, State::Flowing);
+//! assert!((a.delta.unwrap() - 25.0).abs() < 0.5);
+//! # Ok::<(), softdyn_analysis::AnalysisError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod delta;
+pub mod error;
+pub mod linefit;
+pub mod plot;
+pub mod series;
+pub mod sweep;
+pub mod synthetic;
+mod util;
+
+pub use delta::{ANALYSIS_SCHEMA_VERSION, Analysis, DeltaOptions, Quality, State, Window, analyze};
+pub use error::AnalysisError;
+pub use linefit::{FitLine, TwoLineFit, best_two_lines, fit_line};
+pub use series::Series;
+pub use sweep::{
+    BFit, Group, RunParams, SweepRow, delta_over_t_sep, fit_b, group_by, group_by_h0,
+    read_sweep_csv, sweep_csv_string, t_sep_eq5, write_sweep_csv,
+};
+pub use util::atomic_write;

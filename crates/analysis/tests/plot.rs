@@ -1,0 +1,248 @@
+//! The figures render as PNG files of the requested size, atomically.
+
+use softdyn_analysis::plot::{
+    OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
+};
+use softdyn_analysis::synthetic::{CreepFlowCurve, GaussianNoise, SaturatingCurve};
+use softdyn_analysis::{
+    AnalysisError, DeltaOptions, Quality, RunParams, Series, State, SweepRow, analyze, fit_b,
+    t_sep_eq5,
+};
+use std::path::{Path, PathBuf};
+
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("plots")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Width and height from a PNG's IHDR chunk, after checking the signature.
+fn png_size(path: &Path) -> (u32, u32, usize) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "not a PNG");
+    assert_eq!(&b[12..16], b"IHDR");
+    let w = u32::from_be_bytes(b[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(b[20..24].try_into().unwrap());
+    (w, h, b.len())
+}
+
+/// Only the given files are in `d` (no temporary file left behind).
+fn only(d: &Path, names: &[&str]) {
+    let mut found: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    found.sort();
+    let mut want: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(found, want);
+}
+
+fn flowing() -> Series {
+    CreepFlowCurve {
+        beta: 1.0,
+        elastic_jump: 0.02,
+        creep_rate: 2e-3,
+        flow_rate: 3e-2,
+        delta: 25.0,
+        knee: 1.5,
+        noise: 5e-4,
+        seed: 4,
+        dt: 0.01,
+        t_max: 80.0,
+    }
+    .series()
+    .unwrap()
+}
+
+#[test]
+fn gamma_figure_renders_each_state_at_the_requested_size() {
+    let d = dir("gamma");
+    let s = flowing();
+    let a = analyze(&s, &DeltaOptions::default()).unwrap();
+    assert_eq!(a.state, State::Flowing);
+    let p = d.join("gamma.png");
+    gamma_figure(&s, &a, &p, &PlotOptions::default()).unwrap();
+    let (w, h, bytes) = png_size(&p);
+    assert_eq!((w, h), (1000, 700));
+    // A blank 1000x700 PNG compresses to ~3 kB; lines and text make it much larger.
+    assert!(bytes > 15_000, "{bytes} bytes");
+
+    let arrested = SaturatingCurve {
+        beta: 1.0,
+        elastic_jump: 0.02,
+        creep_strain: 0.3,
+        creep_time: 10.0,
+        noise: 5e-4,
+        seed: 1,
+        dt: 0.01,
+        t_max: 100.0,
+    }
+    .series()
+    .unwrap();
+    let aa = analyze(&arrested, &DeltaOptions::default()).unwrap();
+    assert_eq!(aa.state, State::Arrested);
+    let opts = PlotOptions {
+        width: 640,
+        height: 480,
+        title: Some("arrested run".into()),
+    };
+    gamma_figure(&arrested, &aa, &d.join("arrested.png"), &opts).unwrap();
+    assert_eq!(png_size(&d.join("arrested.png")).0, 640);
+    only(&d, &["gamma.png", "arrested.png"]);
+
+    // Errors, not panics.
+    let tiny = Series::from_columns("one", vec![0.0], vec![0.0]).unwrap();
+    assert!(matches!(
+        gamma_figure(&tiny, &a, &d.join("x.png"), &PlotOptions::default()),
+        Err(AnalysisError::Plot { .. })
+    ));
+    let tiny_size = PlotOptions {
+        width: 10,
+        height: 10,
+        title: None,
+    };
+    assert!(matches!(
+        gamma_figure(&s, &a, &d.join("x.png"), &tiny_size),
+        Err(AnalysisError::Plot { .. })
+    ));
+    let e = gamma_figure(
+        &s,
+        &a,
+        &d.join("no-such-dir").join("g.png"),
+        &PlotOptions::default(),
+    );
+    assert!(e.is_err());
+    only(&d, &["gamma.png", "arrested.png"]);
+}
+
+#[test]
+fn overlay_renders_fig4_style() {
+    let d = dir("overlay");
+    let series: Vec<(String, Series, State)> =
+        [(0.05, 0.1, false), (0.2, 0.01, true), (0.5, 0.03, true)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(tau, rate, flows))| {
+                let s = if flows {
+                    CreepFlowCurve {
+                        beta: 1.0,
+                        elastic_jump: 0.02 * tau,
+                        creep_rate: 1e-3,
+                        flow_rate: rate,
+                        delta: 25.0,
+                        knee: 3.0,
+                        noise: 2e-4,
+                        seed: i as u64,
+                        dt: 0.02,
+                        t_max: 100.0,
+                    }
+                    .series()
+                    .unwrap()
+                } else {
+                    SaturatingCurve {
+                        beta: 1.0,
+                        elastic_jump: 0.01,
+                        creep_strain: 0.05,
+                        creep_time: 8.0,
+                        noise: 2e-4,
+                        seed: 9,
+                        dt: 0.02,
+                        t_max: 100.0,
+                    }
+                    .series()
+                    .unwrap()
+                };
+                let st = if flows {
+                    State::Flowing
+                } else {
+                    State::Arrested
+                };
+                (format!("τ = {tau}"), s, st)
+            })
+            .collect();
+    let curves: Vec<OverlayCurve<'_>> = series
+        .iter()
+        .map(|(l, s, st)| OverlayCurve {
+            label: l,
+            series: s,
+            state: Some(*st),
+        })
+        .collect();
+    let p = d.join("fig4.png");
+    gamma_overlay_figure(&curves, &p, &PlotOptions::default()).unwrap();
+    let (w, h, bytes) = png_size(&p);
+    assert_eq!((w, h), (1000, 700));
+    assert!(bytes > 15_000);
+    assert!(matches!(
+        gamma_overlay_figure(&[], &d.join("none.png"), &PlotOptions::default()),
+        Err(AnalysisError::Plot { .. })
+    ));
+    only(&d, &["fig4.png"]);
+}
+
+/// Eq. (5) at kappa = 1e-3, h_sep = 1 d.
+fn t_sep(h0: f64) -> Option<f64> {
+    t_sep_eq5(h0, 1e-3, 1.0).ok()
+}
+
+#[test]
+fn delta_vs_h0_renders_points_bars_and_curves() {
+    let d = dir("fig3");
+    let mut rng = GaussianNoise::new(3);
+    let mut rows = Vec::new();
+    for &h0 in &[8e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1] {
+        for seed in 0..3 {
+            let ts = t_sep(h0).unwrap();
+            let delta = 2.6 * ts * (0.15 * rng.normal()).exp();
+            let p = RunParams {
+                h0,
+                kappa: 1e-3,
+                tau: 0.5,
+                beta: 1.0,
+                seed,
+            };
+            rows.push(
+                SweepRow::new("r", p, State::Flowing, Some(delta), Some(Quality::Good), ts)
+                    .unwrap(),
+            );
+        }
+    }
+    let fit = fit_b(&rows).unwrap();
+    let p = d.join("delta_vs_h0.png");
+    delta_vs_h0_figure(&rows, Some(&fit), &t_sep, &p, &PlotOptions::default()).unwrap();
+    let (w, h, bytes) = png_size(&p);
+    assert_eq!((w, h), (1000, 700));
+    assert!(bytes > 15_000);
+    let arrested: Vec<SweepRow> = vec![
+        SweepRow::new(
+            "a",
+            RunParams {
+                h0: 2e-3,
+                kappa: 1e-3,
+                tau: 0.1,
+                beta: 1.0,
+                seed: 0,
+            },
+            State::Arrested,
+            None,
+            None,
+            8.0,
+        )
+        .unwrap(),
+    ];
+    assert!(matches!(
+        delta_vs_h0_figure(
+            &arrested,
+            None,
+            &t_sep,
+            &d.join("x.png"),
+            &PlotOptions::default()
+        ),
+        Err(AnalysisError::Plot { .. })
+    ));
+    only(&d, &["delta_vs_h0.png"]);
+}

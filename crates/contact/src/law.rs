@@ -1,0 +1,325 @@
+//! The scalar kernels of the pair law and the backward-Euler gap solver (crate-internal).
+//!
+//! Notation of `MODEL.md`: gap `h`, normal deflection `delta_n` (tension positive), harmonic
+//! diameter `d = d_ij`, `s = h + |delta_n|`, `a = sqrt(d s)`, `k = E a`,
+//! `zeta = (3/2) pi eta a^4 / h^3`, `lambda = pi eta a^2 / h`,
+//! `F_dir = F_conf (h/h0)^(-alpha)`, normal surface velocity `v_n = (k delta_n + F_dir)/zeta`.
+
+use crate::material::{Material, deflection_under_load};
+use std::f64::consts::PI;
+
+/// Largest gap the backward-Euler bracket search may try, in units of `d_ij`.
+const H_SEARCH_MAX: f64 = 1e8;
+/// Iteration cap of the safeguarded Newton solver.
+const MAX_ITERATIONS: usize = 200;
+
+/// Material constants with the derived coefficients the kernels need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Law {
+    pub(crate) material: Material,
+    /// `E`.
+    pub(crate) young: f64,
+    /// Poiseuille prefactor `(3/2) pi eta`.
+    pub(crate) c_poiseuille: f64,
+    /// Couette prefactor `pi eta`.
+    pub(crate) c_couette: f64,
+    /// `1 / h0`.
+    pub(crate) inv_h0: f64,
+    /// `alpha`.
+    pub(crate) alpha: f64,
+    /// `alpha` when it is an integer up to 64 (then `powi` replaces `powf`), else 0.
+    pub(crate) alpha_int: i32,
+    /// `1 / (alpha - 1)`, for the steric energy.
+    pub(crate) inv_alpha_m1: f64,
+}
+
+/// The normal-mode quantities at one state.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct NormalParts {
+    /// `a = sqrt(d (h + |delta_n|))`.
+    pub(crate) a: f64,
+    /// `k = E a`.
+    pub(crate) k: f64,
+    /// `zeta = (3/2) pi eta a^4 / h^3`.
+    pub(crate) zeta: f64,
+    /// `F_dir = F_conf (h/h0)^(-alpha)`.
+    pub(crate) f_dir: f64,
+    /// `v_n = (k delta_n + F_dir) / zeta`.
+    pub(crate) v_n: f64,
+}
+
+impl Law {
+    /// Derived constants of a material that has been validated.
+    pub(crate) fn new(material: Material) -> Self {
+        let alpha = material.alpha;
+        let alpha_int = if alpha.fract() == 0.0 && (1.0..=64.0).contains(&alpha) {
+            alpha as i32
+        } else {
+            0
+        };
+        Law {
+            material,
+            young: material.young,
+            c_poiseuille: 1.5 * PI * material.viscosity,
+            c_couette: PI * material.viscosity,
+            inv_h0: 1.0 / material.h0,
+            alpha,
+            alpha_int,
+            inv_alpha_m1: 1.0 / (alpha - 1.0),
+        }
+    }
+
+    /// Direct steric repulsion `F_dir = F_conf (h/h0)^(-alpha)`.
+    #[inline(always)]
+    pub(crate) fn steric(&self, h: f64, f_conf: f64) -> f64 {
+        let x = h * self.inv_h0;
+        let p = if self.alpha_int != 0 {
+            1.0 / powi_positive(x, self.alpha_int as u32)
+        } else {
+            x.powf(-self.alpha)
+        };
+        f_conf * p
+    }
+
+    /// The normal-mode quantities at gap `h`, deflection `delta_n`.
+    #[inline(always)]
+    pub(crate) fn normal_parts(&self, h: f64, delta_n: f64, d: f64, f_conf: f64) -> NormalParts {
+        let s = h + delta_n.abs();
+        let a = (d * s).sqrt();
+        let k = self.young * a;
+        // a^4 = d^2 s^2.
+        let zeta = self.c_poiseuille * d * d * s * s / (h * h * h);
+        let f_dir = self.steric(h, f_conf);
+        let v_n = (k * delta_n + f_dir) / zeta;
+        NormalParts {
+            a,
+            k,
+            zeta,
+            f_dir,
+            v_n,
+        }
+    }
+
+    /// Gap rate `v_n(h)` and `dv_n/dh` at a fixed centre distance, `delta_n = c - h` with
+    /// `c = r - (R_i + R_j)`. With `s = h + |c - h|`, `s' = 0` in tension (`h < c`) and `2` in
+    /// compression; `N = E a (c - h) + F_dir`, `N' = E a' (c - h) - E a - alpha F_dir / h`,
+    /// `1/zeta = h^3 / (C d^2 s^2)`, `(1/zeta)' = (1/zeta)(3/h - 2 s'/s)`.
+    #[inline]
+    pub(crate) fn rate_fixed_geometry(&self, h: f64, c: f64, d: f64, f_conf: f64) -> (f64, f64) {
+        let dn = c - h;
+        let (s, ds) = if dn < 0.0 {
+            (h - dn, 2.0)
+        } else {
+            (h + dn, 0.0)
+        };
+        let a = (d * s).sqrt();
+        let da = d * ds / (2.0 * a);
+        let f_dir = self.steric(h, f_conf);
+        let num = self.young * a * dn + f_dir;
+        let dnum = self.young * (da * dn - a) - self.alpha * f_dir / h;
+        let inv_zeta = h * h * h / (self.c_poiseuille * d * d * s * s);
+        let dinv_zeta = inv_zeta * (3.0 / h - 2.0 * ds / s);
+        (num * inv_zeta, dnum * inv_zeta + num * dinv_zeta)
+    }
+
+    /// Gap rate `v_n(h)` and `dv_n/dh` under a fixed normal load `L = k delta_n` (tension
+    /// positive), with `delta_n(h)` from [`deflection_under_load`]: `x = |delta_n|`,
+    /// `x' = -x / (3x + 2h)`, `s = h + x`, `N = L + F_dir`, `N' = -alpha F_dir / h`.
+    /// Also returns `delta_n(h)`.
+    #[inline]
+    pub(crate) fn rate_under_load(
+        &self,
+        h: f64,
+        load: f64,
+        d: f64,
+        f_conf: f64,
+    ) -> (f64, f64, f64) {
+        let dn = deflection_under_load(self.young, d, h, load);
+        let x = dn.abs();
+        let dx = -x / (3.0 * x + 2.0 * h);
+        let s = h + x;
+        let ds = 1.0 + dx;
+        let f_dir = self.steric(h, f_conf);
+        let num = load + f_dir;
+        let dnum = -self.alpha * f_dir / h;
+        let inv_zeta = h * h * h / (self.c_poiseuille * d * d * s * s);
+        let dinv_zeta = inv_zeta * (3.0 / h - 2.0 * ds / s);
+        (num * inv_zeta, dnum * inv_zeta + num * dinv_zeta, dn)
+    }
+}
+
+/// `x^n` for a small positive integer `n` by binary powering, inlined (the `powi` intrinsic
+/// with a run-time exponent is an out-of-line library call).
+#[inline(always)]
+fn powi_positive(x: f64, mut n: u32) -> f64 {
+    let mut base = x;
+    let mut acc = 1.0;
+    while n > 0 {
+        if n & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        n >>= 1;
+    }
+    acc
+}
+
+/// Solves the backward-Euler gap equation `g(h) = h - h_prev - dt v(h) = 0` for `h > 0`.
+///
+/// `rate(h)` returns `(v(h), v'(h))`. The root lies on the side of `h_prev` towards which
+/// `v(h_prev)` points, and not beyond the fixed point of `v` (`upper` or `lower` when the
+/// caller knows it; else `+inf` or `0`): for `h` beyond it `v` has changed sign, so `g` has the
+/// sign that closes the bracket. Newton's method runs inside that bracket; a step leaving it,
+/// or a non-increasing `g`, is replaced by a bisection (geometric when the bracket spans more
+/// than a factor 4) or, with no upper bound yet, by doubling the gap. Returns the root or why
+/// none was found.
+#[inline]
+pub(crate) fn solve_backward_euler<F>(
+    h_prev: f64,
+    dt: f64,
+    scale: f64,
+    lower: f64,
+    upper: f64,
+    rate: F,
+) -> Result<f64, &'static str>
+where
+    F: Fn(f64) -> (f64, f64),
+{
+    let (v0, dv0) = rate(h_prev);
+    if !v0.is_finite() {
+        return Err("non-finite gap rate at the previous gap");
+    }
+    if v0 == 0.0 || dt == 0.0 {
+        return Ok(h_prev);
+    }
+    let (mut lo, mut hi) = if v0 > 0.0 {
+        (h_prev, upper)
+    } else {
+        (lower, h_prev)
+    };
+    let h_max = H_SEARCH_MAX * scale;
+    let mut h = h_prev;
+    let mut g = -dt * v0;
+    let mut dg = 1.0 - dt * dv0;
+    for _ in 0..MAX_ITERATIONS {
+        let newton = h - g / dg;
+        let candidate = if dg > 0.0 && newton > lo && newton < hi {
+            newton
+        } else if hi.is_infinite() {
+            let c = 2.0 * h.max(lo);
+            if c > h_max {
+                return Err("no root: the gap grows faster than the step can follow");
+            }
+            c
+        } else if lo <= 0.0 {
+            0.5 * hi
+        } else if hi > 4.0 * lo {
+            (lo * hi).sqrt()
+        } else {
+            0.5 * (lo + hi)
+        };
+        let (v, dv) = rate(candidate);
+        let gc = candidate - h_prev - dt * v;
+        let step = (candidate - h).abs();
+
+        if gc.is_nan() {
+            // Only reachable in the fallback at absurd gaps: the sign is known from the side.
+            if candidate < h_prev {
+                lo = candidate;
+            } else {
+                hi = candidate;
+            }
+            h = candidate;
+            g = gc;
+            dg = f64::NAN;
+            continue;
+        }
+        if gc <= 0.0 {
+            lo = candidate;
+        } else {
+            hi = candidate;
+        }
+        h = candidate;
+        g = gc;
+        dg = 1.0 - dt * dv;
+        // Converged: the residual is at round-off level (a few ulps of the gap), the last
+        // step was negligible, or the bracket has collapsed.
+        let collapsed = hi.is_finite() && hi - lo <= 1e-14 * hi;
+        let tiny_residual = gc.abs() <= 1e-15 * candidate.max(h_prev);
+        if tiny_residual || step <= 1e-14 * candidate || collapsed {
+            return Ok(candidate);
+        }
+    }
+    Err("safeguarded Newton did not converge")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(kappa: f64, h0: f64, alpha: f64) -> Law {
+        Law::new(Material::reduced(kappa, h0, alpha).unwrap())
+    }
+
+    #[test]
+    fn rate_derivatives_match_finite_differences() {
+        for &(kappa, h0, alpha) in &[(1e-3, 2e-3, 8.0), (1e-2, 0.05, 5.5), (1e-5, 1e-4, 16.0)] {
+            let l = law(kappa, h0, alpha);
+            for &c in &[-3e-3, 0.0, 1e-3, 0.05] {
+                for &h in &[0.5 * h0, h0, 3.0 * h0, 0.1] {
+                    if (h - c).abs() < 1e-3 * h {
+                        continue; // |c - h| is not differentiable at h = c
+                    }
+                    let (_, dv) = l.rate_fixed_geometry(h, c, 1.0, 1.0);
+                    let e = 1e-6 * h;
+                    let fd = (l.rate_fixed_geometry(h + e, c, 1.0, 1.0).0
+                        - l.rate_fixed_geometry(h - e, c, 1.0, 1.0).0)
+                        / (2.0 * e);
+                    assert!(
+                        (dv - fd).abs() <= 1e-5 * fd.abs().max(dv.abs()) + 1e-300,
+                        "{dv} {fd}"
+                    );
+                }
+            }
+            for &load in &[-10.0, -1.0, 0.3, 5.0] {
+                for &h in &[0.5 * h0, h0, 3.0 * h0, 0.1] {
+                    let (_, dv, _) = l.rate_under_load(h, load, 1.0, 1.0);
+                    let e = 1e-6 * h;
+                    let fd = (l.rate_under_load(h + e, load, 1.0, 1.0).0
+                        - l.rate_under_load(h - e, load, 1.0, 1.0).0)
+                        / (2.0 * e);
+                    assert!(
+                        (dv - fd).abs() <= 1e-5 * fd.abs().max(dv.abs()),
+                        "{dv} {fd}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn backward_euler_root_solves_the_equation_and_stays_between_start_and_fixed_point() {
+        let l = law(1e-3, 2e-3, 8.0);
+        for &c in &[-0.01, 0.0, 0.002, 0.05, 0.2] {
+            for &h_prev in &[1e-3, 2e-3, 0.01, 0.1] {
+                for &dt in &[1e-6, 1e-3, 1.0, 1e3] {
+                    let rate = |h: f64| l.rate_fixed_geometry(h, c, 1.0, 1.0);
+                    let h =
+                        solve_backward_euler(h_prev, dt, 1.0, 0.0, f64::INFINITY, rate).unwrap();
+                    // Newton's error estimate |g/g'| (g' = 1 - dt v' can be huge for large dt).
+                    let (v, dv) = rate(h);
+                    let g = h - h_prev - dt * v;
+                    let err = (g / (1.0 - dt * dv)).abs();
+                    assert!(
+                        err <= 1e-12 * h,
+                        "c {c} h_prev {h_prev} dt {dt}: g {g} err {err}"
+                    );
+                    // Moves the way v(h_prev) points, and never past the fixed point v = 0.
+                    let v0 = rate(h_prev).0;
+                    assert!((h - h_prev) * v0 >= 0.0);
+                    assert!(rate(h).0 * v0 >= 0.0);
+                }
+            }
+        }
+    }
+}

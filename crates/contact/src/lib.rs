@@ -1,0 +1,57 @@
+//! softdyn-contact: the Soft Dynamics elasto-lubricated pair law of `MODEL.md` (Rognon, Einav,
+//! Gay, *Internal relaxation time in immersed particulate materials*), usable alone.
+//!
+//! A pair of elastic spheres in a viscous liquid is a spring (the elastic deflection `delta`,
+//! stiffness `k = a E`) in series with a gap (Poiseuille friction `zeta`, Couette friction
+//! `lambda`, steric repulsion `F_dir`). Each pair carries its own state; its gap
+//! `h = r - (R_i + R_j) - delta_n` is not a function of the centres alone.
+//!
+//! - [`Material`], [`Modes`]: the parameters, validated; [`harmonic_diameter`],
+//!   [`deflection_under_load`], [`Material::static_contact`].
+//! - [`ContactModel`]: the pair evaluator trait with an associated [`PairState`], implemented by
+//!   [`NormalModel`] (normal mode only, cheapest) and [`FullModel`] (sliding and rotation as
+//!   switched). One call per pair per step: [`ContactModel::advance`] moves the state over
+//!   `dt` to the new geometry with a [`Scheme`] and returns the [`PairResponse`] (forces,
+//!   torques, rates, dissipation) at the new state.
+//! - [`two_body`]: the two-particle separation and approach experiments.
+//! - [`separation`], [`timescales`]: the paper's closed forms.
+//!
+//! Failures are values ([`ContactError`]); no NaN leaves the crate.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use softdyn_contact::{ContactModel, Kinematics, Material, NormalModel, Scheme};
+//!
+//! // Reduced units: d = 1, P = 1, t_St = 1; kappa = 1e-3, h0 = 2e-3, alpha = 8.
+//! let model = NormalModel::new(Material::reduced(1e-3, 2e-3, 8.0)?)?;
+//! let kin = Kinematics::at_rest(Vector3::new(1.01, 0.0, 0.0), 0.5, 0.5);
+//! let mut state = model.new_state(&kin)?; // h = 0.01, no deflection
+//! let dt = 0.2 * model.material().maxwell_time();
+//! // Press the pair by 1e-3 d: the spring takes the compression at once (the gap cannot move).
+//! let pressed = Kinematics::at_rest(Vector3::new(1.009, 0.0, 0.0), 0.5, 0.5);
+//! let resp = model.advance(&mut state, &pressed, dt, Scheme::Implicit)?;
+//! assert!(resp.delta_n < 0.0 && resp.force_i.x < 0.0); // i is pushed away from j
+//! assert!(resp.gap_rate() < 0.0); // and the liquid starts to drain
+//! # Ok::<(), softdyn_contact::ContactError>(())
+//! ```
+#![warn(missing_docs)]
+
+mod error;
+mod law;
+mod material;
+mod model;
+mod rotation;
+pub mod separation;
+pub mod timescales;
+pub mod two_body;
+
+pub use error::ContactError;
+pub use material::{Material, Modes, StaticContact, deflection_under_load, harmonic_diameter};
+pub use model::{
+    ContactModel, FullModel, FullState, Kinematics, NormalModel, NormalState, PairResponse,
+    PairState, Scheme,
+};
+pub use two_body::{EnergyBudget, TwoBodyConfig, TwoBodyOutcome, TwoBodySample, run_two_body};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,4 @@
+//! Physics tests of the pair law and the two-body experiment.
+mod common;
+mod pair;
+mod two_body;

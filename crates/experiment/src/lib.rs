@@ -1,0 +1,17 @@
+//! softdyn-experiment: the paper's experiments on top of the integrator.
+//!
+//! - [`Simulation`]: a system built from a [`softdyn_scene::Scene`], with the normal-only pair
+//!   law when the scene switches sliding and rotation off (the cheap kernel), the full law
+//!   otherwise;
+//! - state files ([`softdyn_scene::Snapshot`]) to systems and back, bit for bit
+//!   ([`Simulation::to_snapshot`], [`Simulation::from_snapshot`]);
+//! - [`shear`]: the creep experiment with its run folder (series, checkpoints, resume).
+#![warn(missing_docs)]
+
+mod error;
+pub mod shear;
+mod simulation;
+mod state;
+
+pub use error::ExperimentError;
+pub use simulation::{AnyPair, CELL_TIME_OVER_TI, Simulation, drive, material, modes, numerics};

@@ -1,0 +1,596 @@
+//! The creep experiment (paper, Sec. IV): a step of shear stress at constant normal stress.
+//!
+//! A run folder holds:
+//! - `series.csv`: one row every `sample_every` (at `t = k sample_every`), columns
+//!   [`SERIES_COLUMNS`];
+//! - `checkpoint.json`: the full state every `checkpoint_every` of simulated time (atomic), with
+//!   the length of `series.csv` it matches; `--resume` cuts `series.csv` back to that length and
+//!   continues bit for bit;
+//! - `final.json`: the state at the end (a packing that can be sheared again);
+//! - `run.json`: scene, protocol, softdyn version, wall time, steps, why the run stopped;
+//! - optional `vtk/state_NNNNNN.vtk` snapshots for ParaView.
+//!
+//! The run stops at `t_max`, when `gamma >= stop_strain`, or when the material has arrested:
+//! after the ramp (`t > 5 beta`), the mean strain rate over the last `arrest_window`
+//! (`(gamma(t) - gamma(t - arrest_window)) / arrest_window`) is below `arrest_rate`.
+
+use crate::error::ExperimentError;
+use crate::simulation::{Simulation, drive, numerics};
+use serde::{Deserialize, Serialize};
+use softdyn_integrator::ShearStress;
+use softdyn_scene::{ProgressRecord, Scene, Snapshot, StateKind, write_atomic_bytes};
+use std::collections::VecDeque;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Columns of `series.csv`, in order (units of `MODEL.md`: `t` in `t_St`, stresses in `P`,
+/// lengths in `d`, energies in `P d^3`).
+pub const SERIES_COLUMNS: [&str; 13] = [
+    "t",
+    "gamma",
+    "gamma_dot",
+    "height",
+    "tau_applied",
+    "sigma_xy",
+    "p_yy",
+    "p_xx",
+    "p_zz",
+    "pairs",
+    "kinetic_energy",
+    "stored_energy",
+    "dissipation_rate",
+];
+
+/// Why a shear run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// `t` reached `t_max`.
+    TimeLimit,
+    /// `gamma` reached `stop_strain`.
+    StrainReached,
+    /// The strain rate stayed below `arrest_rate` over `arrest_window`.
+    Arrested,
+    /// Stopped on request after a number of steps (tests, kill simulation).
+    StepLimit,
+}
+
+/// The protocol of a shear run (from the scene's `[protocol]`, possibly overridden).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShearProtocol {
+    /// Final shear stress `tau_f / P`.
+    pub tau: f64,
+    /// Rise time `beta` in `t_St`.
+    pub beta: f64,
+    /// Longest simulated time, in `t_St`.
+    pub t_max: f64,
+    /// Interval between rows of `series.csv`, in `t_St`.
+    pub sample_every: f64,
+    /// Strain at which the run stops.
+    pub stop_strain: f64,
+    /// Arrest threshold on the mean strain rate, in `1/t_St` (0 disables).
+    pub arrest_rate: f64,
+    /// Arrest window, in `t_St`.
+    pub arrest_window: f64,
+    /// Checkpoint interval, in simulated `t_St`.
+    pub checkpoint_every: f64,
+    /// VTK snapshot interval in `t_St` (`None`: no snapshots).
+    pub vtk_every: Option<f64>,
+}
+
+impl ShearProtocol {
+    /// The protocol of a scene.
+    pub fn from_scene(scene: &Scene) -> ShearProtocol {
+        let p = &scene.protocol;
+        ShearProtocol {
+            tau: p.tau,
+            beta: p.beta,
+            t_max: p.t_max,
+            sample_every: p.sample_every,
+            stop_strain: p.stop_strain,
+            arrest_rate: p.arrest_rate,
+            arrest_window: p.arrest_window,
+            checkpoint_every: p.checkpoint_every,
+            vtk_every: None,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ExperimentError> {
+        let check = |name: &str, v: f64, ok: bool| {
+            if v.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(ExperimentError::Scene(format!(
+                    "protocol.{name} = {v} is out of range"
+                )))
+            }
+        };
+        check("tau", self.tau, true)?;
+        check("beta", self.beta, self.beta > 0.0)?;
+        check("t_max", self.t_max, self.t_max > 0.0)?;
+        check("sample_every", self.sample_every, self.sample_every > 0.0)?;
+        check("stop_strain", self.stop_strain, self.stop_strain > 0.0)?;
+        check("arrest_rate", self.arrest_rate, self.arrest_rate >= 0.0)?;
+        check(
+            "arrest_window",
+            self.arrest_window,
+            self.arrest_window > 0.0,
+        )?;
+        check(
+            "checkpoint_every",
+            self.checkpoint_every,
+            self.checkpoint_every > 0.0,
+        )?;
+        if let Some(v) = self.vtk_every {
+            check("vtk_every", v, v > 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// The applied shear stress law.
+    pub fn stress(&self) -> ShearStress {
+        ShearStress::Ramp {
+            tau_f: self.tau,
+            beta: self.beta,
+        }
+    }
+}
+
+/// The `run.json` record of a run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// softdyn version.
+    pub softdyn_version: String,
+    /// The scene.
+    pub scene: Scene,
+    /// The protocol.
+    pub protocol: ShearProtocol,
+    /// The packing the run started from.
+    pub packing: String,
+    /// Why it stopped (`None` while running).
+    pub stop_reason: Option<StopReason>,
+    /// Simulated time reached, in `t_St`.
+    pub time: f64,
+    /// Strain reached.
+    pub strain: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall time of all sessions of this run, in seconds.
+    pub wall_seconds: f64,
+    /// Rows in `series.csv`.
+    pub rows: u64,
+}
+
+/// Where a run stands, for a progress display.
+#[derive(Clone, Copy, Debug)]
+pub struct ShearProgress {
+    /// Simulated time, in `t_St`.
+    pub time: f64,
+    /// `t_max`.
+    pub t_max: f64,
+    /// Strain `gamma`.
+    pub strain: f64,
+    /// Stop strain.
+    pub stop_strain: f64,
+    /// Steps taken in this session.
+    pub session_steps: u64,
+    /// Wall seconds of this session.
+    pub session_seconds: f64,
+}
+
+/// A shear run attached to its folder.
+pub struct ShearRun {
+    dir: PathBuf,
+    scene: Scene,
+    protocol: ShearProtocol,
+    sim: Simulation,
+    record: RunRecord,
+    series: BufWriter<File>,
+    series_bytes: u64,
+    next_sample: u64,
+    next_checkpoint: f64,
+    next_vtk: f64,
+    vtk_count: u64,
+    window: VecDeque<(f64, f64)>,
+}
+
+/// File names inside a run folder.
+pub mod files {
+    /// The sampled time series.
+    pub const SERIES: &str = "series.csv";
+    /// The latest checkpoint.
+    pub const CHECKPOINT: &str = "checkpoint.json";
+    /// The final state.
+    pub const FINAL: &str = "final.json";
+    /// The run record.
+    pub const RUN: &str = "run.json";
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Io {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn format_row(sim: &Simulation, protocol: &ShearProtocol) -> String {
+    let o = sim.observables();
+    let tau = protocol.stress().at(o.time);
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        o.time,
+        o.strain,
+        o.gamma_dot,
+        o.height,
+        tau,
+        o.sigma[(0, 1)],
+        -o.sigma[(1, 1)],
+        -o.sigma[(0, 0)],
+        -o.sigma[(2, 2)],
+        o.pairs,
+        o.kinetic_energy,
+        o.stored_energy,
+        o.dissipation_rate
+    )
+}
+
+impl ShearRun {
+    /// Starts a new run in `dir` (created; an existing run there is refused) from the packing
+    /// `snap` (read from `packing`), under `scene` and `protocol`.
+    pub fn start(
+        dir: &Path,
+        packing: &str,
+        snap: &Snapshot,
+        scene: &Scene,
+        protocol: ShearProtocol,
+    ) -> Result<ShearRun, ExperimentError> {
+        protocol.validate()?;
+        if dir.join(files::CHECKPOINT).exists() || dir.join(files::SERIES).exists() {
+            return Err(io_err(
+                dir,
+                "already holds a run (series.csv or checkpoint.json): use --resume to continue it, \
+                 or choose another --out folder",
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        let mut start = snap.clone();
+        // The shear run starts its own clock and strain.
+        start.time = 0.0;
+        start.step = 0;
+        start.cell.strain = 0.0;
+        if start.cell.extra.len() > 3 {
+            start.cell.extra[3] = 0.0;
+        }
+        let sim = Simulation::from_snapshot(
+            packing,
+            &start,
+            scene,
+            drive(scene, Some(protocol.stress())),
+            numerics(scene)?,
+        )?;
+        let path = dir.join(files::SERIES);
+        let mut header = SERIES_COLUMNS.join(",");
+        header.push('\n');
+        let file = File::create(&path).map_err(|e| io_err(&path, e))?;
+        let mut series = BufWriter::new(file);
+        series
+            .write_all(header.as_bytes())
+            .map_err(|e| io_err(&path, e))?;
+        let record = RunRecord {
+            softdyn_version: softdyn_scene::SOFTDYN_VERSION.to_string(),
+            scene: scene.clone(),
+            protocol: protocol.clone(),
+            packing: packing.to_string(),
+            stop_reason: None,
+            time: 0.0,
+            strain: 0.0,
+            steps: 0,
+            wall_seconds: 0.0,
+            rows: 0,
+        };
+        let run = ShearRun {
+            dir: dir.to_path_buf(),
+            scene: scene.clone(),
+            next_checkpoint: protocol.checkpoint_every,
+            next_vtk: 0.0,
+            protocol,
+            sim,
+            record,
+            series,
+            series_bytes: header.len() as u64,
+            next_sample: 0,
+            vtk_count: 0,
+            window: VecDeque::new(),
+        };
+        run.write_record()?;
+        Ok(run)
+    }
+
+    /// Re-attaches to the run in `dir` at its last checkpoint: `series.csv` is cut back to the
+    /// length recorded in the checkpoint, so the continued run writes the same bytes as an
+    /// uninterrupted one.
+    pub fn resume(dir: &Path) -> Result<ShearRun, ExperimentError> {
+        let record_path = dir.join(files::RUN);
+        let text = std::fs::read_to_string(&record_path).map_err(|e| io_err(&record_path, e))?;
+        let record: RunRecord = serde_json::from_str(&text).map_err(|e| io_err(&record_path, e))?;
+        let checkpoint = dir.join(files::CHECKPOINT);
+        if !checkpoint.exists() {
+            return Err(io_err(
+                &checkpoint,
+                "no checkpoint yet: the run was killed before its first checkpoint; start it again",
+            ));
+        }
+        let snap = Snapshot::read(&checkpoint)?;
+        let progress = snap.progress.clone().ok_or_else(|| {
+            io_err(
+                &checkpoint,
+                "is not a shear checkpoint (no progress record)",
+            )
+        })?;
+        let scene = record.scene.clone();
+        let protocol = record.protocol.clone();
+        let sim = Simulation::from_snapshot(
+            &checkpoint.display().to_string(),
+            &snap,
+            &scene,
+            drive(&scene, Some(protocol.stress())),
+            numerics(&scene)?,
+        )?;
+        let path = dir.join(files::SERIES);
+        let file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(|e| io_err(&path, e))?;
+        let len = file.metadata().map_err(|e| io_err(&path, e))?.len();
+        if len < progress.series_bytes {
+            return Err(io_err(
+                &path,
+                format!(
+                    "holds {len} bytes, fewer than the {} the checkpoint recorded",
+                    progress.series_bytes
+                ),
+            ));
+        }
+        file.set_len(progress.series_bytes)
+            .map_err(|e| io_err(&path, e))?;
+        let mut file = file;
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|e| io_err(&path, e))?;
+        // The arrest window is rebuilt from the series itself.
+        let mut window = VecDeque::new();
+        let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
+        for line in text.lines().skip(1) {
+            let mut it = line.split(',');
+            let t: f64 = it.next().and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+            let g: f64 = it.next().and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+            window.push_back((t, g));
+        }
+        let mut run = ShearRun {
+            dir: dir.to_path_buf(),
+            scene,
+            next_checkpoint: progress.next_checkpoint_time,
+            next_vtk: progress.extra.first().copied().unwrap_or(0.0),
+            vtk_count: progress.extra.get(1).copied().unwrap_or(0.0) as u64,
+            protocol,
+            sim,
+            record,
+            series: BufWriter::new(file),
+            series_bytes: progress.series_bytes,
+            next_sample: progress.rows_written,
+            window,
+        };
+        run.trim_window();
+        Ok(run)
+    }
+
+    /// The simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The run folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The protocol.
+    pub fn protocol(&self) -> &ShearProtocol {
+        &self.protocol
+    }
+
+    fn trim_window(&mut self) {
+        let t = self.sim.time();
+        while let Some(&(t0, _)) = self.window.front() {
+            if t - t0 > self.protocol.arrest_window + 1e-9 && self.window.len() > 1 {
+                self.window.pop_front();
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn write_record(&self) -> Result<(), ExperimentError> {
+        let path = self.dir.join(files::RUN);
+        let mut bytes = serde_json::to_vec_pretty(&self.record).map_err(|e| io_err(&path, e))?;
+        bytes.push(b'\n');
+        write_atomic_bytes(&path, &bytes).map_err(|e| io_err(&path, e))
+    }
+
+    fn sample(&mut self) -> Result<(), ExperimentError> {
+        let row = format_row(&self.sim, &self.protocol);
+        let path = self.dir.join(files::SERIES);
+        self.series
+            .write_all(row.as_bytes())
+            .map_err(|e| io_err(&path, e))?;
+        self.series_bytes += row.len() as u64;
+        self.next_sample += 1;
+        let o = self.sim.observables();
+        self.window.push_back((o.time, o.strain));
+        self.trim_window();
+        Ok(())
+    }
+
+    /// Writes a checkpoint: flushes `series.csv` to disk first, then the state with the
+    /// series length it matches (atomically).
+    pub fn checkpoint(&mut self) -> Result<(), ExperimentError> {
+        let path = self.dir.join(files::SERIES);
+        self.series.flush().map_err(|e| io_err(&path, e))?;
+        self.series
+            .get_ref()
+            .sync_data()
+            .map_err(|e| io_err(&path, e))?;
+        let mut snap = self.sim.to_snapshot(&self.scene, StateKind::Checkpoint);
+        snap.progress = Some(ProgressRecord {
+            next_sample_time: self.next_sample as f64 * self.protocol.sample_every,
+            rows_written: self.next_sample,
+            series_bytes: self.series_bytes,
+            next_checkpoint_time: self.next_checkpoint,
+            extra: vec![self.next_vtk, self.vtk_count as f64],
+        });
+        snap.write_atomic(self.dir.join(files::CHECKPOINT))?;
+        Ok(())
+    }
+
+    fn arrested(&self) -> bool {
+        if self.protocol.arrest_rate <= 0.0 {
+            return false;
+        }
+        let t = self.sim.time();
+        if t < 5.0 * self.protocol.beta + self.protocol.arrest_window {
+            return false;
+        }
+        match (self.window.front(), self.window.back()) {
+            (Some(&(t0, g0)), Some(&(t1, g1)))
+                if t1 - t0 >= self.protocol.arrest_window * 0.999 =>
+            {
+                (g1 - g0) / (t1 - t0) < self.protocol.arrest_rate
+            }
+            _ => false,
+        }
+    }
+
+    fn write_vtk(&mut self) -> Result<(), ExperimentError> {
+        let dir = self.dir.join("vtk");
+        std::fs::create_dir_all(&dir).map_err(|e| io_err(&dir, e))?;
+        let path = dir.join(format!("state_{:06}.vtk", self.vtk_count));
+        let p = self.sim.particles();
+        let cell = self.sim.cell();
+        let mut s = String::new();
+        s.push_str("# vtk DataFile Version 3.0\n");
+        s.push_str(&format!(
+            "softdyn t = {} gamma = {}\nASCII\nDATASET POLYDATA\nPOINTS {} double\n",
+            self.sim.time(),
+            cell.strain(),
+            p.len()
+        ));
+        for x in &p.position {
+            s.push_str(&format!("{} {} {}\n", x.x, x.y, x.z));
+        }
+        s.push_str(&format!(
+            "POINT_DATA {}\nSCALARS radius double 1\nLOOKUP_TABLE default\n",
+            p.len()
+        ));
+        for r in &p.radius {
+            s.push_str(&format!("{r}\n"));
+        }
+        s.push_str("VECTORS velocity double\n");
+        for (x, v) in p.position.iter().zip(&p.velocity) {
+            let v = cell.absolute_velocity(x, v);
+            s.push_str(&format!("{} {} {}\n", v.x, v.y, v.z));
+        }
+        s.push_str("VECTORS spin double\n");
+        for w in &p.spin {
+            s.push_str(&format!("{} {} {}\n", w.x, w.y, w.z));
+        }
+        write_atomic_bytes(&path, s.as_bytes()).map_err(|e| io_err(&path, e))?;
+        self.vtk_count += 1;
+        Ok(())
+    }
+
+    /// Runs until a stop condition (or `max_steps` steps in this session, for tests), calling
+    /// `progress` about every `progress_every` simulated `t_St`. Writes the final state and
+    /// `run.json` when the run is over; on a failed step the last checkpoint stays valid and
+    /// the error is returned.
+    pub fn run(
+        &mut self,
+        max_steps: Option<u64>,
+        progress_every: f64,
+        progress: &mut dyn FnMut(&ShearProgress),
+    ) -> Result<StopReason, ExperimentError> {
+        let start = Instant::now();
+        let wall_before = self.record.wall_seconds;
+        let mut session_steps = 0u64;
+        let mut next_progress = self.sim.time();
+        let reason = loop {
+            let t = self.sim.time();
+            let sample_t = self.next_sample as f64 * self.protocol.sample_every;
+            if t >= sample_t {
+                self.sample()?;
+            }
+            if let Some(every) = self.protocol.vtk_every
+                && t >= self.next_vtk
+            {
+                self.write_vtk()?;
+                self.next_vtk += every;
+            }
+            if t >= self.next_checkpoint {
+                self.next_checkpoint += self.protocol.checkpoint_every;
+                self.record.time = t;
+                self.record.strain = self.sim.cell().strain();
+                self.record.steps = self.sim.step_count();
+                self.record.rows = self.next_sample;
+                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+                self.checkpoint()?;
+                self.write_record()?;
+            }
+            if t >= next_progress {
+                progress(&ShearProgress {
+                    time: t,
+                    t_max: self.protocol.t_max,
+                    strain: self.sim.cell().strain(),
+                    stop_strain: self.protocol.stop_strain,
+                    session_steps,
+                    session_seconds: start.elapsed().as_secs_f64(),
+                });
+                next_progress += progress_every;
+            }
+            if t >= self.protocol.t_max {
+                break StopReason::TimeLimit;
+            }
+            if self.sim.cell().strain() >= self.protocol.stop_strain {
+                break StopReason::StrainReached;
+            }
+            if self.arrested() {
+                break StopReason::Arrested;
+            }
+            if max_steps.is_some_and(|m| session_steps >= m) {
+                break StopReason::StepLimit;
+            }
+            if let Err(e) = self.sim.step() {
+                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+                let path = self.dir.join(files::SERIES);
+                self.series.flush().map_err(|e| io_err(&path, e))?;
+                return Err(e.into());
+            }
+            session_steps += 1;
+        };
+        let path = self.dir.join(files::SERIES);
+        self.series.flush().map_err(|e| io_err(&path, e))?;
+        self.record.time = self.sim.time();
+        self.record.strain = self.sim.cell().strain();
+        self.record.steps = self.sim.step_count();
+        self.record.rows = self.next_sample;
+        self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+        if reason != StopReason::StepLimit {
+            self.record.stop_reason = Some(reason);
+            let snap = self.sim.to_snapshot(&self.scene, StateKind::Final);
+            snap.write_atomic(self.dir.join(files::FINAL))?;
+        }
+        self.write_record()?;
+        Ok(reason)
+    }
+}

@@ -1,0 +1,226 @@
+//! A [`System`] built from a scene, with the pair law chosen by the scene's modes.
+
+use crate::error::ExperimentError;
+use nalgebra::Vector3;
+use softdyn_cell::{Cell, NeighbourParams};
+use softdyn_contact::{FullModel, Material, Modes, NormalModel, Scheme};
+use softdyn_integrator::{
+    CellDrive, Continuation, Numerics, Observables, ParticleScheme, Particles, StepError,
+    StoredPair, System,
+};
+use softdyn_scene::{ContactScheme, Scene};
+
+/// Response time of the stress-controlled cell over the inertial time, `t_cell / t_i`
+/// (`docs/model.md`, "The cell"): the cell answers twice as fast as a particle.
+pub const CELL_TIME_OVER_TI: f64 = 0.5;
+
+/// A system whose pair law is the scene's: normal mode only when sliding and rotation are
+/// both off (the cheap kernel), the full law otherwise.
+#[derive(Clone, Debug)]
+pub enum Simulation {
+    /// Normal mode only.
+    Normal(System<NormalModel>),
+    /// Sliding and/or rotation modelled.
+    Full(System<FullModel>),
+}
+
+/// Pair states in the form the two pair laws share: the full state (normal-only pairs have
+/// zero tangential deflection and rotation).
+pub type AnyPair = StoredPair<softdyn_contact::FullState>;
+
+/// Calls `$body` with `$s` bound to the inner system, whatever the pair law.
+macro_rules! with_system {
+    ($sim:expr, $s:ident => $body:expr) => {
+        match $sim {
+            Simulation::Normal($s) => $body,
+            Simulation::Full($s) => $body,
+        }
+    };
+}
+
+/// The pair-law material of a scene: `E = 1/kappa`, `eta = 1/(3 pi)`, `P = 1`, and the
+/// scene's `h0`, `alpha`, cut-off.
+pub fn material(scene: &Scene) -> Result<Material, ExperimentError> {
+    let m = &scene.material;
+    Material::new(
+        1.0 / m.kappa,
+        1.0 / (3.0 * std::f64::consts::PI),
+        1.0,
+        m.h0,
+        m.alpha,
+        scene.numerics.cutoff,
+    )
+    .map_err(|e| ExperimentError::Scene(format!("material: {e}")))
+}
+
+/// The integrator's numerics from a scene: schemes, `dt = dt_over_tm t_M`, cut-off, skin.
+pub fn numerics(scene: &Scene) -> Result<Numerics, ExperimentError> {
+    let n = &scene.numerics;
+    Ok(Numerics {
+        particle_scheme: match n.particle_scheme {
+            softdyn_scene::ParticleScheme::Gear => ParticleScheme::Gear,
+            softdyn_scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
+        },
+        contact_scheme: match n.contact_scheme {
+            ContactScheme::Explicit => Scheme::Explicit,
+            ContactScheme::Implicit => Scheme::Implicit,
+        },
+        dt: scene.dt(),
+        neighbours: NeighbourParams::new(n.cutoff, n.skin)
+            .map_err(|e| ExperimentError::Scene(format!("numerics: {e}")))?,
+        verify_list: false,
+    })
+}
+
+/// The cell drive of a scene at constant normal stress `P = 1`, with the shear stress `shear`
+/// (or the shear rate held when `None`).
+pub fn drive(scene: &Scene, shear: Option<softdyn_integrator::ShearStress>) -> CellDrive {
+    CellDrive {
+        pressure: Some(1.0),
+        shear,
+        response_time: CELL_TIME_OVER_TI * scene.material.ti,
+    }
+}
+
+/// The scene's mode switches.
+pub fn modes(scene: &Scene) -> Modes {
+    Modes {
+        sliding: scene.modes.sliding,
+        rotation: scene.modes.rotation,
+    }
+}
+
+fn to_normal(p: &AnyPair) -> StoredPair<softdyn_contact::NormalState> {
+    StoredPair {
+        id: p.id,
+        state: softdyn_contact::NormalState {
+            gap: p.state.gap,
+            branch: p.state.branch,
+        },
+    }
+}
+
+fn to_full(p: &StoredPair<softdyn_contact::NormalState>) -> AnyPair {
+    StoredPair {
+        id: p.id,
+        state: softdyn_contact::FullState {
+            gap: p.state.gap,
+            delta_t: Vector3::zeros(),
+            theta: Vector3::zeros(),
+            branch: p.state.branch,
+        },
+    }
+}
+
+impl Simulation {
+    /// Builds the system for `scene` from particles, cell, drive, numerics and pair states
+    /// (tangential parts dropped when the scene models the normal mode only).
+    pub fn build(
+        scene: &Scene,
+        particles: Particles,
+        cell: Cell,
+        drive: CellDrive,
+        numerics: Numerics,
+        pairs: Vec<AnyPair>,
+        continuation: Option<Continuation>,
+    ) -> Result<Simulation, ExperimentError> {
+        let material = material(scene)?;
+        let modes = modes(scene);
+        let contact = |e: softdyn_contact::ContactError| ExperimentError::Scene(e.to_string());
+        Ok(if !modes.sliding && !modes.rotation {
+            let model = NormalModel::new(material).map_err(contact)?;
+            let pairs = pairs.iter().map(to_normal).collect();
+            Simulation::Normal(System::with_pairs(
+                model,
+                particles,
+                cell,
+                drive,
+                numerics,
+                pairs,
+                continuation,
+            )?)
+        } else {
+            let model = FullModel::new(material, modes).map_err(contact)?;
+            Simulation::Full(System::with_pairs(
+                model,
+                particles,
+                cell,
+                drive,
+                numerics,
+                pairs,
+                continuation,
+            )?)
+        })
+    }
+
+    /// One time step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        with_system!(self, s => s.step())
+    }
+
+    /// Observables at the current state.
+    pub fn observables(&self) -> Observables {
+        with_system!(self, s => *s.observables())
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        with_system!(self, s => s.time())
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        with_system!(self, s => s.step_count())
+    }
+
+    /// The particles.
+    pub fn particles(&self) -> &Particles {
+        with_system!(self, s => &s.particles)
+    }
+
+    /// The cell.
+    pub fn cell(&self) -> &Cell {
+        with_system!(self, s => s.cell())
+    }
+
+    /// Mutable cell (to set rates).
+    pub fn cell_mut(&mut self) -> &mut Cell {
+        with_system!(self, s => s.cell_mut())
+    }
+
+    /// The cell drive.
+    pub fn drive(&self) -> CellDrive {
+        with_system!(self, s => s.drive)
+    }
+
+    /// Mutable cell drive.
+    pub fn drive_mut(&mut self) -> &mut CellDrive {
+        with_system!(self, s => &mut s.drive)
+    }
+
+    /// The numerics in use.
+    pub fn numerics(&self) -> Numerics {
+        with_system!(self, s => *s.numerics())
+    }
+
+    /// The interacting pairs, in the shared full form.
+    pub fn pairs(&self) -> Vec<AnyPair> {
+        match self {
+            Simulation::Normal(s) => s.pairs().iter().map(to_full).collect(),
+            Simulation::Full(s) => s.pairs(),
+        }
+    }
+
+    /// Restart data.
+    pub fn continuation(&self) -> Continuation {
+        with_system!(self, s => s.continuation())
+    }
+
+    /// The pair law's material.
+    pub fn material(&self) -> Material {
+        match self {
+            Simulation::Normal(s) => *softdyn_contact::ContactModel::material(s.model()),
+            Simulation::Full(s) => *softdyn_contact::ContactModel::material(s.model()),
+        }
+    }
+}

@@ -1,0 +1,236 @@
+//! State files ([`Snapshot`]) to systems and back, bit for bit.
+//!
+//! Layout of the integrator's restart data inside the generic state-file fields:
+//! - `particles[k].velocity` is the **peculiar** velocity `v' = V - u_hom(X)` (at rest both are
+//!   zero); mass and inertia follow from the radius and `material.ti`;
+//! - `particles[k].higher_derivatives` = `[force, torque, acceleration, jerk, spin_rate,
+//!   spin_rate2]` (the forces at the stored state and the Gear history), so a restart
+//!   continues bit for bit with either particle scheme;
+//! - `cell.extra` = `[reach, offset_lo, offset_wraps, strain_lo, sum f (x) l (9, row-major),
+//!   dissipated, stiffness_work, cutoff_loss]`;
+//! - `pairs[k]`: the pair state exactly as the pair law stores it: `gap` (the normal state
+//!   variable, `delta_n = |branch| - R_i - R_j - gap`), `delta_t`, `theta`, `branch`.
+
+use crate::error::ExperimentError;
+use crate::simulation::{AnyPair, Simulation};
+use nalgebra::{Matrix3, Vector3};
+use softdyn_cell::{Cell, PairId};
+use softdyn_contact::FullState;
+use softdyn_integrator::{
+    CellDrive, Continuation, EnergyLedger, GearHistory, Numerics, Particles, StoredPair,
+};
+use softdyn_scene::{CellRecord, PairRecord, ParticleRecord, Scene, Snapshot, StateKind};
+
+const DERIVATIVES: usize = 6;
+const CELL_EXTRA: usize = 4 + 9 + 3;
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn a3(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// The cell's exact serialised form (its rounding remainders included) as a record.
+fn cell_record(cell: &Cell, continuation: &Continuation) -> CellRecord {
+    let value = serde_json::to_value(cell).expect("a cell always serialises");
+    let get = |k: &str| value[k].as_f64().unwrap_or(0.0);
+    let mut extra = vec![
+        get("reach"),
+        get("offset_lo"),
+        value["offset_wraps"].as_i64().unwrap_or(0) as f64,
+        get("strain_lo"),
+    ];
+    let fl = continuation.contact_stress;
+    for r in 0..3 {
+        for c in 0..3 {
+            extra.push(fl[(r, c)]);
+        }
+    }
+    let l = &continuation.ledger;
+    extra.extend([l.dissipated, l.stiffness_work, l.cutoff_loss]);
+    CellRecord {
+        lx: cell.lx(),
+        lz: cell.lz(),
+        height: cell.h(),
+        offset: get("offset"),
+        strain: get("strain"),
+        gamma_dot: cell.gamma_dot(),
+        height_rate: cell.h_dot(),
+        extra,
+    }
+}
+
+/// The contact stress `sum f (x) l` and the energy ledger saved with a cell.
+type CellRestart = (Matrix3<f64>, EnergyLedger);
+
+/// The cell of a record, and the stress/ledger part of its restart data (if present).
+fn cell_from_record(
+    file: &str,
+    scene: &Scene,
+    r: &CellRecord,
+) -> Result<(Cell, Option<CellRestart>), ExperimentError> {
+    let bad = |reason: String| ExperimentError::InconsistentState {
+        file: file.to_string(),
+        reason,
+    };
+    let (reach, offset_lo, wraps, strain_lo, rest) = if r.extra.len() == CELL_EXTRA {
+        (
+            r.extra[0],
+            r.extra[1],
+            r.extra[2] as i64,
+            r.extra[3],
+            Some(&r.extra[4..]),
+        )
+    } else if r.extra.is_empty() {
+        (scene.interaction_range(), 0.0, 0, 0.0, None)
+    } else {
+        return Err(bad(format!(
+            "cell.extra holds {} numbers; expected 0 or {CELL_EXTRA}",
+            r.extra.len()
+        )));
+    };
+    let value = serde_json::json!({
+        "lx": r.lx, "h": r.height, "lz": r.lz, "reach": reach,
+        "offset": r.offset, "offset_lo": offset_lo, "offset_wraps": wraps,
+        "gamma_dot": r.gamma_dot, "h_dot": r.height_rate,
+        "strain": r.strain, "strain_lo": strain_lo,
+    });
+    let cell: Cell = serde_json::from_value(value).map_err(|e| bad(format!("cell: {e}")))?;
+    let extra = rest.map(|x| {
+        let fl = Matrix3::from_row_slice(&x[..9]);
+        let ledger = EnergyLedger {
+            dissipated: x[9],
+            stiffness_work: x[10],
+            cutoff_loss: x[11],
+        };
+        (fl, ledger)
+    });
+    Ok((cell, extra))
+}
+
+impl Simulation {
+    /// The state file of this system.
+    pub fn to_snapshot(&self, scene: &Scene, kind: StateKind) -> Snapshot {
+        let c = self.continuation();
+        let mut snap = Snapshot::new(kind, scene.clone(), cell_record(self.cell(), &c));
+        snap.time = c.time;
+        snap.step = c.step;
+        let p = self.particles();
+        snap.particles = (0..p.len())
+            .map(|k| ParticleRecord {
+                position: a3(&p.position[k]),
+                velocity: a3(&p.velocity[k]),
+                spin: a3(&p.spin[k]),
+                radius: p.radius[k],
+                higher_derivatives: vec![
+                    a3(&c.force[k]),
+                    a3(&c.torque[k]),
+                    a3(&c.gear.acceleration[k]),
+                    a3(&c.gear.jerk[k]),
+                    a3(&c.gear.spin_rate[k]),
+                    a3(&c.gear.spin_rate2[k]),
+                ],
+            })
+            .collect();
+        snap.pairs = self
+            .pairs()
+            .iter()
+            .map(|pair| {
+                let (i, j) = pair.id.indices();
+                let s = &pair.state;
+                PairRecord {
+                    i,
+                    j,
+                    gap: s.gap,
+                    delta_t: a3(&s.delta_t),
+                    theta: a3(&s.theta),
+                    branch: a3(&s.branch),
+                }
+            })
+            .collect();
+        snap
+    }
+
+    /// The system of a state file, under `scene` (usually the file's own scene, possibly with
+    /// numerics overrides), with `drive`. `file` names the source in errors.
+    pub fn from_snapshot(
+        file: &str,
+        snap: &Snapshot,
+        scene: &Scene,
+        drive: CellDrive,
+        numerics: Numerics,
+    ) -> Result<Simulation, ExperimentError> {
+        let bad = |reason: String| ExperimentError::InconsistentState {
+            file: file.to_string(),
+            reason,
+        };
+        let (cell, cell_extra) = cell_from_record(file, scene, &snap.cell)?;
+        let positions: Vec<Vector3<f64>> = snap.particles.iter().map(|p| v3(p.position)).collect();
+        let radii: Vec<f64> = snap.particles.iter().map(|p| p.radius).collect();
+        let mut particles = Particles::spheres(positions, radii, scene.material.ti);
+        for (k, p) in snap.particles.iter().enumerate() {
+            particles.velocity[k] = v3(p.velocity);
+            particles.spin[k] = v3(p.spin);
+        }
+        let n = particles.len();
+        let have = snap
+            .particles
+            .iter()
+            .all(|p| p.higher_derivatives.len() == DERIVATIVES);
+        let continuation = match (have, cell_extra) {
+            (true, Some((contact_stress, ledger))) => {
+                let col = |k: usize| -> Vec<Vector3<f64>> {
+                    snap.particles
+                        .iter()
+                        .map(|p| v3(p.higher_derivatives[k]))
+                        .collect()
+                };
+                Some(Continuation {
+                    time: snap.time,
+                    step: snap.step,
+                    force: col(0),
+                    torque: col(1),
+                    gear: GearHistory {
+                        acceleration: col(2),
+                        jerk: col(3),
+                        spin_rate: col(4),
+                        spin_rate2: col(5),
+                    },
+                    contact_stress,
+                    ledger,
+                })
+            }
+            _ => None,
+        };
+        let mut pairs = Vec::with_capacity(snap.pairs.len());
+        for (k, r) in snap.pairs.iter().enumerate() {
+            if r.i >= n || r.j >= n || r.i >= r.j {
+                return Err(bad(format!("pairs[{k}]: bad indices ({}, {})", r.i, r.j)));
+            }
+            let branch = v3(r.branch);
+            let norm = branch.norm();
+            if norm.is_nan() || norm <= 0.0 {
+                return Err(bad(format!("pairs[{k}]: zero branch vector")));
+            }
+            if !(r.gap > 0.0 && r.gap.is_finite()) {
+                return Err(bad(format!(
+                    "pairs[{k}] ({}, {}): gap {} must be positive",
+                    r.i, r.j, r.gap
+                )));
+            }
+            pairs.push(StoredPair {
+                id: PairId::new(r.i, r.j),
+                state: FullState {
+                    gap: r.gap,
+                    delta_t: v3(r.delta_t),
+                    theta: v3(r.theta),
+                    branch,
+                },
+            } as AnyPair);
+        }
+        let sim = Simulation::build(scene, particles, cell, drive, numerics, pairs, continuation)?;
+        Ok(sim)
+    }
+}

@@ -1,0 +1,998 @@
+//! The system and its time step: particles, pair states keyed by the neighbour list, the cell.
+
+use crate::drive::CellDrive;
+use crate::error::{StepError, StepErrorKind};
+use crate::external::ExternalForces;
+use crate::particles::Particles;
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use softdyn_cell::{Cell, CellError, NeighbourParams, PairId, VerletList, match_pairs};
+use softdyn_contact::{ContactError, ContactModel, Kinematics, PairResponse, Scheme};
+
+/// How particle positions, velocities and spins are advanced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ParticleScheme {
+    /// Gear predictor-corrector (the paper's): 4 values for translation, 3 for spins.
+    Gear,
+    /// Velocity Verlet (kick-drift-kick).
+    Verlet,
+}
+
+/// Numerical parameters of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Numerics {
+    /// Particle scheme.
+    pub particle_scheme: ParticleScheme,
+    /// Contact-state update of the pair law.
+    pub contact_scheme: Scheme,
+    /// Time step `dt` (units of `t_St`); usually `dt_over_tm * t_M`.
+    pub dt: f64,
+    /// Cut-off and Verlet skin.
+    pub neighbours: NeighbourParams,
+    /// Check the Verlet list against a brute-force search at every step (tests only: O(N^2)).
+    pub verify_list: bool,
+}
+
+/// What one pair contributed in a step.
+#[derive(Clone, Copy, Debug)]
+struct PairOut {
+    force_i: Vector3<f64>,
+    torque_i: Vector3<f64>,
+    torque_j: Vector3<f64>,
+    branch: Vector3<f64>,
+    dissipation: f64,
+    /// Stiffness work of the step, `1/2 (k' - k)(|delta|^2 + |delta'|^2)/2 + (same for k_r)`.
+    stiffness_work: f64,
+    stored: f64,
+    /// Stored energy a pair brought in as it entered the cut-off (its fresh state), else 0.
+    entered: f64,
+}
+
+/// A pair state with the stiffnesses and squared deflections of its last evaluation, from
+/// which the stiffness work of the next step is computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Tracked<S> {
+    state: S,
+    k: f64,
+    delta_sq: f64,
+    k_r: f64,
+    theta_sq: f64,
+}
+
+impl<S> Tracked<S> {
+    fn new(state: S, r: &PairResponse) -> Self {
+        Tracked {
+            state,
+            k: r.k,
+            delta_sq: r.delta.norm_squared(),
+            k_r: r.k_r,
+            theta_sq: r.theta.norm_squared(),
+        }
+    }
+
+    /// Work of the stiffness change over the step from `self` to `next` (trapezoid in the
+    /// squared deflections), the discrete form of
+    /// `integral 1/2 (dk/dt |delta|^2 + dk_r/dt |theta|^2) dt`:
+    /// `1/2 (k' - k)(|delta|^2 + |delta'|^2)/2 + 1/2 (k_r' - k_r)(|theta|^2 + |theta'|^2)/2`.
+    fn stiffness_work(&self, next: &Tracked<S>) -> f64 {
+        0.25 * ((next.k - self.k) * (self.delta_sq + next.delta_sq)
+            + (next.k_r - self.k_r) * (self.theta_sq + next.theta_sq))
+    }
+}
+
+/// Result of one candidate pair's evaluation.
+#[derive(Clone, Debug)]
+enum Slot<S> {
+    Inactive,
+    /// The pair was interacting and left the cut-off; its stored energy is lost with it.
+    Left(f64),
+    Active(PairOut, Tracked<S>),
+    Failed(ContactError),
+}
+
+/// Integrated energy bookkeeping since the start of the run (units `P d^3`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyLedger {
+    /// `integral of sum (v_s.Z.v_s + w_s.W.w_s) dt` (trapezoidal in time).
+    pub dissipated: f64,
+    /// `integral of sum 1/2 (dk/dt |delta|^2 + dk_r/dt |theta|^2) dt`, summed per step as
+    /// `1/2 (k_{n+1} - k_n)(|delta_n|^2 + |delta_{n+1}|^2)/2` (and the same for `k_r`, `theta`).
+    pub stiffness_work: f64,
+    /// Stored energy of pairs that left the cut-off minus the stored (steric) energy that
+    /// entering pairs brought in with their fresh states.
+    pub cutoff_loss: f64,
+}
+
+/// Macroscopic observables at the current state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Observables {
+    /// Time (units of `t_St`).
+    pub time: f64,
+    /// Nominal shear strain `gamma`.
+    pub strain: f64,
+    /// Shear rate `gamma_dot`.
+    pub gamma_dot: f64,
+    /// Cell height `H`.
+    pub height: f64,
+    /// Height rate `H_dot`.
+    pub h_dot: f64,
+    /// Internal stress tensor `sigma` (tension positive, `MODEL.md`), contact + kinetic.
+    pub sigma: Matrix3<f64>,
+    /// Kinetic energy of the peculiar motion.
+    pub kinetic_energy: f64,
+    /// Stored energy: elastic `1/2 k |delta|^2 + 1/2 k_r |theta|^2` plus steric.
+    pub stored_energy: f64,
+    /// Dissipation rate (sum over pairs).
+    pub dissipation_rate: f64,
+    /// Number of interacting pairs (within the cut-off).
+    pub pairs: usize,
+}
+
+/// Gear predictor-corrector history (scaled derivatives are kept unscaled here).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GearHistory {
+    /// Accelerations `a_i = d v'/dt`.
+    pub acceleration: Vec<Vector3<f64>>,
+    /// Third derivatives `b_i = d a/dt`.
+    pub jerk: Vec<Vector3<f64>>,
+    /// Spin rates `d Omega/dt`.
+    pub spin_rate: Vec<Vector3<f64>>,
+    /// Second derivatives of the spins.
+    pub spin_rate2: Vec<Vector3<f64>>,
+}
+
+/// A Soft Dynamics system with the pair law `M` (static dispatch: the normal-only model
+/// compiles to a kernel that never touches tangential state).
+#[derive(Clone, Debug)]
+pub struct System<M: ContactModel> {
+    model: M,
+    /// The particles.
+    pub particles: Particles,
+    cell: Cell,
+    /// What drives the cell.
+    pub drive: CellDrive,
+    numerics: Numerics,
+    time: f64,
+    step: u64,
+    list: VerletList,
+    states: Vec<Option<Tracked<M::State>>>,
+    force: Vec<Vector3<f64>>,
+    torque: Vec<Vector3<f64>>,
+    /// External forces hook and its values at the current time (empty when there is none).
+    external: Option<ExternalForces>,
+    external_force: Vec<Vector3<f64>>,
+    gear: GearHistory,
+    contact_stress: Matrix3<f64>,
+    last: Observables,
+    ledger: EnergyLedger,
+    slots: Vec<Slot<M::State>>,
+    backup: Option<Box<Backup<M::State>>>,
+}
+
+#[derive(Clone, Debug)]
+struct Backup<S> {
+    particles: Particles,
+    cell: Cell,
+    states: Vec<Option<Tracked<S>>>,
+    list: VerletList,
+    gear: GearHistory,
+    force: Vec<Vector3<f64>>,
+    torque: Vec<Vector3<f64>>,
+    external_force: Vec<Vector3<f64>>,
+    contact_stress: Matrix3<f64>,
+    last: Observables,
+    ledger: EnergyLedger,
+}
+
+/// A pair state with its identity, for saving and restoring.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StoredPair<S> {
+    /// The pair `(i, j)`, `i < j`.
+    pub id: PairId,
+    /// Its state.
+    pub state: S,
+}
+
+/// Everything a bit-exact restart needs beyond particles, cell and pair states.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Continuation {
+    /// Time.
+    pub time: f64,
+    /// Step count.
+    pub step: u64,
+    /// Forces on the particles at the current state.
+    pub force: Vec<Vector3<f64>>,
+    /// Torques at the current state.
+    pub torque: Vec<Vector3<f64>>,
+    /// Gear history.
+    pub gear: GearHistory,
+    /// Contact part of the stress at the current state (times `-V`: `sum f (x) l`).
+    pub contact_stress: Matrix3<f64>,
+    /// Energy ledger.
+    pub ledger: EnergyLedger,
+}
+
+fn finite3(v: &Vector3<f64>) -> bool {
+    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
+}
+
+impl<M: ContactModel> System<M> {
+    /// A system at time 0 with no pair deflected yet: pairs within the cut-off start with
+    /// a fresh state (zero deflection); forces are evaluated once.
+    pub fn new(
+        model: M,
+        particles: Particles,
+        cell: Cell,
+        drive: CellDrive,
+        numerics: Numerics,
+    ) -> Result<Self, StepError> {
+        Self::with_pairs(model, particles, cell, drive, numerics, Vec::new(), None)
+    }
+
+    /// A system with the given pair states (sorted or not; pairs outside the cut-off are
+    /// dropped, missing pairs within it start fresh) and, for a bit-exact restart, the
+    /// [`Continuation`] saved with them.
+    pub fn with_pairs(
+        model: M,
+        mut particles: Particles,
+        cell: Cell,
+        drive: CellDrive,
+        numerics: Numerics,
+        mut pairs: Vec<StoredPair<M::State>>,
+        continuation: Option<Continuation>,
+    ) -> Result<Self, StepError> {
+        let n = particles.len();
+        let lens = [
+            particles.velocity.len(),
+            particles.spin.len(),
+            particles.radius.len(),
+            particles.mass.len(),
+            particles.inertia.len(),
+        ];
+        if lens.iter().any(|&l| l != n) {
+            return Err(StepError::setup(format!(
+                "particle arrays differ in length: {n} positions, {lens:?} others"
+            )));
+        }
+        drive.validate().map_err(StepError::setup)?;
+        let material_cutoff = model.material().cutoff;
+        let cutoff_ok = numerics.neighbours.cutoff >= material_cutoff;
+        if !cutoff_ok {
+            return Err(StepError::setup(format!(
+                "neighbour cut-off {} is below the pair law's interaction cut-off {}: pairs \
+                 within the interaction range would be missed",
+                numerics.neighbours.cutoff, material_cutoff
+            )));
+        }
+        if !(numerics.dt.is_finite() && numerics.dt > 0.0) {
+            return Err(StepError::setup(format!(
+                "time step dt = {} must be finite and positive",
+                numerics.dt
+            )));
+        }
+        for i in 0..n {
+            let (m, j) = (particles.mass[i], particles.inertia[i]);
+            let valid = m > 0.0 && j > 0.0 && m.is_finite() && j.is_finite();
+            if !valid {
+                return Err(StepError::setup(format!(
+                    "particle {i}: mass {} and inertia {} must be finite and positive",
+                    particles.mass[i], particles.inertia[i]
+                )));
+            }
+        }
+        cell.wrap_positions(&mut particles.position)
+            .map_err(|e| Self::cell_error_at(0.0, 0, &numerics, e))?;
+        let list = VerletList::build(
+            &cell,
+            &particles.position,
+            &particles.radius,
+            numerics.neighbours,
+        )
+        .map_err(|e| Self::cell_error_at(0.0, 0, &numerics, e))?;
+        pairs.sort_by_key(|p| p.id);
+        let mut states = vec![None; list.len()];
+        let mut k = 0;
+        for (slot, id) in states.iter_mut().zip(list.pairs()) {
+            while k < pairs.len() && pairs[k].id < *id {
+                k += 1;
+            }
+            if k < pairs.len() && pairs[k].id == *id {
+                // Stiffnesses are filled in by the evaluation below.
+                *slot = Some(Tracked {
+                    state: pairs[k].state,
+                    k: 0.0,
+                    delta_sq: 0.0,
+                    k_r: 0.0,
+                    theta_sq: 0.0,
+                });
+            }
+        }
+        let zero = vec![Vector3::zeros(); n];
+        let mut system = System {
+            model,
+            particles,
+            cell,
+            drive,
+            numerics,
+            time: 0.0,
+            step: 0,
+            list,
+            states,
+            force: zero.clone(),
+            torque: zero.clone(),
+            external: None,
+            external_force: Vec::new(),
+            gear: GearHistory {
+                acceleration: zero.clone(),
+                jerk: zero.clone(),
+                spin_rate: zero.clone(),
+                spin_rate2: zero,
+            },
+            contact_stress: Matrix3::zeros(),
+            last: Observables {
+                time: 0.0,
+                strain: 0.0,
+                gamma_dot: 0.0,
+                height: 0.0,
+                h_dot: 0.0,
+                sigma: Matrix3::zeros(),
+                kinetic_energy: 0.0,
+                stored_energy: 0.0,
+                dissipation_rate: 0.0,
+                pairs: 0,
+            },
+            ledger: EnergyLedger::default(),
+            slots: Vec::new(),
+            backup: None,
+        };
+        // Forces at the initial state: evaluate (no update) every pair in range.
+        system.evaluate_pairs(None)?;
+        system.commit_pairs();
+        if let Some(c) = continuation {
+            if c.force.len() != n
+                || c.torque.len() != n
+                || c.gear.acceleration.len() != n
+                || c.gear.jerk.len() != n
+                || c.gear.spin_rate.len() != n
+                || c.gear.spin_rate2.len() != n
+            {
+                return Err(StepError::setup(format!(
+                    "continuation arrays do not match the {n} particles"
+                )));
+            }
+            system.time = c.time;
+            system.step = c.step;
+            system.force = c.force;
+            system.torque = c.torque;
+            system.gear = c.gear;
+            system.contact_stress = c.contact_stress;
+            system.ledger = c.ledger;
+        } else {
+            // The Gear history starts from the accelerations at the initial state,
+            // `a = F/m - L v'` (what the corrector stores), `dOmega/dt = T/J`.
+            for i in 0..n {
+                let v = system.particles.velocity[i];
+                system.gear.acceleration[i] = system.acceleration(i, &v);
+                system.gear.spin_rate[i] = system.torque[i] / system.particles.inertia[i];
+            }
+        }
+        system.refresh_observables();
+        Ok(system)
+    }
+
+    fn cell_error_at(time: f64, step: u64, numerics: &Numerics, e: CellError) -> StepError {
+        StepError {
+            time,
+            step,
+            pair: None,
+            dt: (numerics.dt, 0.0),
+            kind: StepErrorKind::Cell(e),
+        }
+    }
+
+    fn fail(&self, pair: Option<(usize, usize)>, kind: StepErrorKind) -> StepError {
+        let tm = self.model.material().maxwell_time();
+        StepError {
+            time: self.time,
+            step: self.step,
+            pair,
+            dt: (self.numerics.dt, self.numerics.dt / tm),
+            kind,
+        }
+    }
+
+    /// The pair law.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+    /// The cell.
+    pub fn cell(&self) -> &Cell {
+        &self.cell
+    }
+    /// Mutable access to the cell (e.g. to set its rates); the neighbour list is checked at
+    /// the next step.
+    pub fn cell_mut(&mut self) -> &mut Cell {
+        &mut self.cell
+    }
+    /// Numerical parameters.
+    pub fn numerics(&self) -> &Numerics {
+        &self.numerics
+    }
+    /// Time (units of `t_St`).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Number of steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Forces on the particles at the current state.
+    pub fn forces(&self) -> &[Vector3<f64>] {
+        &self.force
+    }
+    /// Torques on the particles at the current state.
+    pub fn torques(&self) -> &[Vector3<f64>] {
+        &self.torque
+    }
+
+    /// External forces `F_ext,i(t)` at the current time (empty when none are applied).
+    /// [`System::forces`] holds the pair forces only.
+    pub fn external_forces(&self) -> &[Vector3<f64>] {
+        &self.external_force
+    }
+
+    /// Applies (or with `None` removes) external forces `F_ext,i(t)` on the particles
+    /// (see [`ExternalForces`]). They are evaluated now, at the current time, and from then on
+    /// with the pair forces at the end of every step (at `t_{n+1}`). The Gear history's
+    /// acceleration is reset to the new total acceleration `(F_i + F_ext,i)/m_i - L v'_i`.
+    /// Errors (and changes nothing) if a force is not finite at the current time.
+    pub fn set_external_forces(
+        &mut self,
+        external: Option<ExternalForces>,
+    ) -> Result<(), StepError> {
+        let n = self.particles.len();
+        match external {
+            None => {
+                self.external = None;
+                self.external_force.clear();
+            }
+            Some(e) => {
+                let values: Vec<Vector3<f64>> = (0..n).map(|i| e.at(self.time, i)).collect();
+                if let Some(i) = values.iter().position(|f| !finite3(f)) {
+                    return Err(StepError::setup(format!(
+                        "external force on particle {i} at t = {} is not finite: {:?}",
+                        self.time, values[i]
+                    )));
+                }
+                self.external_force = values;
+                self.external = Some(e);
+            }
+        }
+        for i in 0..n {
+            let v = self.particles.velocity[i];
+            self.gear.acceleration[i] = self.acceleration(i, &v);
+        }
+        Ok(())
+    }
+    /// Observables at the current state.
+    pub fn observables(&self) -> &Observables {
+        &self.last
+    }
+    /// Energy bookkeeping since the start.
+    pub fn ledger(&self) -> &EnergyLedger {
+        &self.ledger
+    }
+    /// How many times the neighbour list was built.
+    pub fn list_builds(&self) -> u64 {
+        self.list.builds()
+    }
+
+    /// The interacting pairs and their states, sorted by `(i, j)`.
+    pub fn pairs(&self) -> Vec<StoredPair<M::State>> {
+        self.list
+            .pairs()
+            .iter()
+            .zip(&self.states)
+            .filter_map(|(id, s)| {
+                s.map(|t| StoredPair {
+                    id: *id,
+                    state: t.state,
+                })
+            })
+            .collect()
+    }
+
+    /// What a bit-exact restart needs besides particles, cell and pairs.
+    pub fn continuation(&self) -> Continuation {
+        Continuation {
+            time: self.time,
+            step: self.step,
+            force: self.force.clone(),
+            torque: self.torque.clone(),
+            gear: self.gear.clone(),
+            contact_stress: self.contact_stress,
+            ledger: self.ledger,
+        }
+    }
+
+    /// Kinematics of candidate pair `(i, j)` with branch `l`: velocities peculiar, the affine
+    /// part `L l` (which holds the Lees-Edwards image velocity) added to `V_j`.
+    #[inline]
+    fn kinematics(&self, i: usize, j: usize, l: Vector3<f64>) -> Kinematics {
+        let p = &self.particles;
+        Kinematics {
+            branch: l,
+            radius_i: p.radius[i],
+            radius_j: p.radius[j],
+            velocity_i: p.velocity[i],
+            velocity_j: p.velocity[j] + self.cell.affine_relative_velocity(&l),
+            spin_i: p.spin[i],
+            spin_j: p.spin[j],
+        }
+    }
+
+    /// Evaluates every candidate pair in parallel into `self.slots`: with `Some(dt)` the
+    /// states are advanced over `dt` (the step), with `None` only evaluated.
+    fn evaluate_pairs(&mut self, dt: Option<f64>) -> Result<(), StepError> {
+        let scheme = self.numerics.contact_scheme;
+        let model = self.model;
+        let mut slots = std::mem::take(&mut self.slots);
+        let this = &*self;
+        this.list
+            .pairs()
+            .par_iter()
+            .zip(this.states.par_iter())
+            .with_min_len(512)
+            .map(|(id, state)| {
+                let (i, j) = id.indices();
+                let l = this
+                    .cell
+                    .min_image(&this.particles.position[i], &this.particles.position[j])
+                    .l;
+                let kin = this.kinematics(i, j, l);
+                if !model.in_cutoff(&kin) {
+                    return match state {
+                        Some(t) => match model.evaluate(&t.state, &kin) {
+                            Ok(r) => Slot::Left(r.elastic_energy + r.steric_energy),
+                            Err(_) => Slot::Left(0.0),
+                        },
+                        None => Slot::Inactive,
+                    };
+                }
+                let result = match (state, dt) {
+                    (Some(t), Some(dt)) => {
+                        let mut s = t.state;
+                        model.advance(&mut s, &kin, dt, scheme).map(|r| (r, s))
+                    }
+                    (Some(t), None) => model.evaluate(&t.state, &kin).map(|r| (r, t.state)),
+                    (None, _) => model
+                        .new_state(&kin)
+                        .and_then(|s| model.evaluate(&s, &kin).map(|r| (r, s))),
+                };
+                match result {
+                    Ok((r, s)) => {
+                        let stored = r.elastic_energy + r.steric_energy;
+                        let next = Tracked::new(s, &r);
+                        let (stiffness_work, entered) = match (state, dt) {
+                            (Some(t), Some(_)) => (t.stiffness_work(&next), 0.0),
+                            (Some(_), None) => (0.0, 0.0),
+                            (None, _) => (0.0, stored),
+                        };
+                        Slot::Active(
+                            PairOut {
+                                force_i: r.force_i,
+                                torque_i: r.torque_i,
+                                torque_j: r.torque_j,
+                                branch: l,
+                                dissipation: r.dissipation,
+                                stiffness_work,
+                                stored,
+                                entered,
+                            },
+                            next,
+                        )
+                    }
+                    Err(e) => Slot::Failed(e),
+                }
+            })
+            .collect_into_vec(&mut slots);
+        self.slots = slots;
+        for (k, slot) in self.slots.iter().enumerate() {
+            if let Slot::Failed(e) = slot {
+                let (i, j) = self.list.pairs()[k].indices();
+                return Err(self.fail(Some((i, j)), StepErrorKind::Contact(e.clone())));
+            }
+        }
+        Ok(())
+    }
+
+    /// Serial, pair-ordered reduction of `self.slots` into forces, torques, stress and
+    /// energies; stores the new pair states and evaluates the external forces at the current
+    /// time. Returns `(dissipation rate, stiffness work of the step, stored energy of the pairs
+    /// that left minus that of the pairs that entered)`.
+    fn commit_pairs(&mut self) -> (f64, f64, f64) {
+        for f in self.force.iter_mut() {
+            *f = Vector3::zeros();
+        }
+        for t in self.torque.iter_mut() {
+            *t = Vector3::zeros();
+        }
+        let mut fl = Matrix3::zeros();
+        let (mut dissipation, mut stiffness, mut stored, mut left) = (0.0, 0.0, 0.0, 0.0);
+        let mut entered = 0.0;
+        let mut active = 0;
+        let rotation = self.model.modes().rotation;
+        for (k, slot) in self.slots.iter().enumerate() {
+            let (i, j) = self.list.pairs()[k].indices();
+            match slot {
+                Slot::Active(out, s) => {
+                    self.force[i] += out.force_i;
+                    self.force[j] -= out.force_i;
+                    if rotation {
+                        self.torque[i] += out.torque_i;
+                        self.torque[j] += out.torque_j;
+                    }
+                    // f = force on j from i = -force_i; sum f (x) l.
+                    fl -= out.force_i * out.branch.transpose();
+                    dissipation += out.dissipation;
+                    stiffness += out.stiffness_work;
+                    stored += out.stored;
+                    entered += out.entered;
+                    active += 1;
+                    self.states[k] = Some(*s);
+                }
+                Slot::Left(e) => {
+                    left += e;
+                    self.states[k] = None;
+                }
+                Slot::Inactive => self.states[k] = None,
+                Slot::Failed(_) => unreachable!("failed slots are reported before commit"),
+            }
+        }
+        self.contact_stress = fl;
+        self.last.stored_energy = stored;
+        self.last.dissipation_rate = dissipation;
+        self.last.pairs = active;
+        if let Some(e) = &self.external {
+            for (i, f) in self.external_force.iter_mut().enumerate() {
+                *f = e.at(self.time, i);
+            }
+        }
+        (dissipation, stiffness, left - entered)
+    }
+
+    /// Recomputes the observables from the current state (stress with its kinetic part).
+    fn refresh_observables(&mut self) {
+        let v = self.cell.volume();
+        let p = &self.particles;
+        let total_mass = p.total_mass();
+        let mean = if total_mass > 0.0 {
+            p.momentum() / total_mass
+        } else {
+            Vector3::zeros()
+        };
+        let mut kin = Matrix3::zeros();
+        for (m, vel) in p.mass.iter().zip(&p.velocity) {
+            let w = vel - mean;
+            kin += w * w.transpose() * *m;
+        }
+        self.last.sigma = -(self.contact_stress + kin) / v;
+        self.last.kinetic_energy = p.kinetic_energy();
+        self.last.time = self.time;
+        self.last.strain = self.cell.strain();
+        self.last.gamma_dot = self.cell.gamma_dot();
+        self.last.height = self.cell.h();
+        self.last.h_dot = self.cell.h_dot();
+    }
+
+    /// The cell rates in the observables after the cell's last kick of a step (the stress
+    /// that drove the kick does not depend on them).
+    fn refresh_rates(&mut self) {
+        self.last.gamma_dot = self.cell.gamma_dot();
+        self.last.h_dot = self.cell.h_dot();
+    }
+
+    /// `d v'/dt` of particle `i` at peculiar velocity `v`: `(F + F_ext)/m - L v'` (the SLLOD
+    /// term keeps the peculiar motion from gaining momentum from the streaming flow).
+    #[inline]
+    fn acceleration(&self, i: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        let l_v = Vector3::new(
+            self.cell.gamma_dot() * v.y,
+            self.cell.h_dot() / self.cell.h() * v.y,
+            0.0,
+        );
+        let f = match self.external_force.get(i) {
+            Some(e) => self.force[i] + e,
+            None => self.force[i],
+        };
+        f / self.particles.mass[i] - l_v
+    }
+
+    fn save_backup(&mut self) {
+        match &mut self.backup {
+            Some(b) => {
+                b.particles.clone_from(&self.particles);
+                b.cell.clone_from(&self.cell);
+                b.states.clone_from(&self.states);
+                b.list.clone_from(&self.list);
+                b.gear.clone_from(&self.gear);
+                b.force.clone_from(&self.force);
+                b.torque.clone_from(&self.torque);
+                b.external_force.clone_from(&self.external_force);
+                b.contact_stress = self.contact_stress;
+                b.last = self.last;
+                b.ledger = self.ledger;
+            }
+            None => {
+                self.backup = Some(Box::new(Backup {
+                    particles: self.particles.clone(),
+                    cell: self.cell.clone(),
+                    states: self.states.clone(),
+                    list: self.list.clone(),
+                    gear: self.gear.clone(),
+                    force: self.force.clone(),
+                    torque: self.torque.clone(),
+                    external_force: self.external_force.clone(),
+                    contact_stress: self.contact_stress,
+                    last: self.last,
+                    ledger: self.ledger,
+                }))
+            }
+        }
+    }
+
+    fn restore_backup(&mut self) {
+        if let Some(b) = &self.backup {
+            self.particles.clone_from(&b.particles);
+            self.cell.clone_from(&b.cell);
+            self.states.clone_from(&b.states);
+            self.list.clone_from(&b.list);
+            self.gear.clone_from(&b.gear);
+            self.force.clone_from(&b.force);
+            self.torque.clone_from(&b.torque);
+            self.external_force.clone_from(&b.external_force);
+            self.contact_stress = b.contact_stress;
+            self.last = b.last;
+            self.ledger = b.ledger;
+        }
+    }
+
+    /// Sets the cell rates from `(gamma_dot, epsilon_dot = H_dot/H)`.
+    fn set_cell_rates(&mut self, gamma_dot: f64, epsilon_dot: f64) -> Result<(), StepError> {
+        let h_dot = epsilon_dot * self.cell.h();
+        self.cell
+            .set_rates(gamma_dot, h_dot)
+            .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))
+    }
+
+    /// Kicks the cell rates by `dt_kick` with the current internal stress at time `t`.
+    fn kick_cell(&mut self, dt_kick: f64, t: f64) -> Result<(), StepError> {
+        let eps = self.cell.h_dot() / self.cell.h();
+        let (gdd, edd) =
+            self.drive
+                .accelerations(self.last.sigma[(0, 1)], self.last.sigma[(1, 1)], eps, t);
+        let gamma_dot = self.cell.gamma_dot() + dt_kick * gdd;
+        self.set_cell_rates(gamma_dot, eps + dt_kick * edd)
+    }
+
+    /// Moves the cell over `dt` at its rates and carries the particles with its homogeneous
+    /// deformation, then adds the peculiar displacement `disp(i)`, and wraps.
+    fn drift(
+        &mut self,
+        dt: f64,
+        disp: impl Fn(&Self, usize) -> Vector3<f64>,
+    ) -> Result<(), StepError> {
+        let deformation = self
+            .cell
+            .deform(dt)
+            .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+        for i in 0..self.particles.len() {
+            let d = disp(self, i);
+            let x = deformation.apply_to_position(&self.particles.position[i]) + d;
+            if !finite3(&x) {
+                return Err(self.fail(
+                    None,
+                    StepErrorKind::NonFiniteParticle {
+                        particle: i,
+                        quantity: "position",
+                    },
+                ));
+            }
+            self.particles.position[i] = x;
+        }
+        self.cell
+            .wrap_positions(&mut self.particles.position)
+            .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+        Ok(())
+    }
+
+    /// Rebuilds the Verlet list if the particles or the cell moved too far, carrying the pair
+    /// states over by identity.
+    fn update_list(&mut self) -> Result<(), StepError> {
+        if self
+            .list
+            .needs_rebuild(&self.cell, &self.particles.position)
+        {
+            let old: Vec<PairId> = self.list.pairs().to_vec();
+            self.list
+                .rebuild(&self.cell, &self.particles.position, &self.particles.radius)
+                .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+            let map = match_pairs(&old, self.list.pairs());
+            let mut states = Vec::with_capacity(map.len());
+            for m in map {
+                states.push(m.and_then(|k| self.states[k].take()));
+            }
+            self.states = states;
+        }
+        if self.numerics.verify_list {
+            self.list
+                .verify_against_brute_force(
+                    &self.cell,
+                    &self.particles.position,
+                    &self.particles.radius,
+                )
+                .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+        }
+        Ok(())
+    }
+
+    fn check_velocities(&self) -> Result<(), StepError> {
+        for i in 0..self.particles.len() {
+            if !finite3(&self.particles.velocity[i]) {
+                return Err(self.fail(
+                    None,
+                    StepErrorKind::NonFiniteParticle {
+                        particle: i,
+                        quantity: "velocity",
+                    },
+                ));
+            }
+            if !finite3(&self.particles.spin[i]) {
+                return Err(self.fail(
+                    None,
+                    StepErrorKind::NonFiniteParticle {
+                        particle: i,
+                        quantity: "spin",
+                    },
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// One time step with the scene's particle scheme. On error the state is restored to
+    /// what it was before the step and the error names the time, pair and values.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.save_backup();
+        let time_before = self.time;
+        let step_before = self.step;
+        let result = match self.numerics.particle_scheme {
+            ParticleScheme::Verlet => self.step_verlet(),
+            ParticleScheme::Gear => self.step_gear(),
+        };
+        if let Err(mut e) = result {
+            self.restore_backup();
+            self.time = time_before;
+            self.step = step_before;
+            e.time = time_before;
+            e.step = step_before;
+            // The backup holds forces, torques, stress, observables and the energy ledger too:
+            // a failure after the pair commit (a non-finite velocity, the cell's last kick)
+            // leaves nothing of the failed step behind.
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Runs `steps` steps (stops at the first error).
+    pub fn run(&mut self, steps: u64) -> Result<(), StepError> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn finish_pairs(&mut self, dt: f64) {
+        let before = self.last.dissipation_rate;
+        let (dissipation, stiffness, left) = self.commit_pairs();
+        self.ledger.dissipated += 0.5 * dt * (before + dissipation);
+        self.ledger.stiffness_work += stiffness;
+        self.ledger.cutoff_loss += left;
+    }
+
+    /// Velocity Verlet: kick (dt/2), drift (dt, with the cell's deformation), pair update,
+    /// kick (dt/2). The cell rates are kicked like the velocities.
+    fn step_verlet(&mut self) -> Result<(), StepError> {
+        let dt = self.numerics.dt;
+        let rotation = self.model.modes().rotation;
+        let n = self.particles.len();
+        self.kick_cell(0.5 * dt, self.time)?;
+        for i in 0..n {
+            let v = self.particles.velocity[i];
+            self.particles.velocity[i] = v + self.acceleration(i, &v) * (0.5 * dt);
+            if rotation {
+                self.particles.spin[i] += self.torque[i] * (0.5 * dt / self.particles.inertia[i]);
+            }
+        }
+        self.drift(dt, |s, i| s.particles.velocity[i] * dt)?;
+        self.update_list()?;
+        self.time += dt;
+        self.step += 1;
+        self.evaluate_pairs(Some(dt))?;
+        self.finish_pairs(dt);
+        for i in 0..n {
+            let v = self.particles.velocity[i];
+            self.particles.velocity[i] = v + self.acceleration(i, &v) * (0.5 * dt);
+            if rotation {
+                self.particles.spin[i] += self.torque[i] * (0.5 * dt / self.particles.inertia[i]);
+            }
+        }
+        self.check_velocities()?;
+        self.refresh_observables();
+        self.kick_cell(0.5 * dt, self.time)?;
+        self.refresh_rates();
+        Ok(())
+    }
+
+    /// Gear predictor-corrector (Allen & Tildesley): 4 values `(x, v', a, b)` for the
+    /// translation (corrector coefficients 1/6, 5/6, 1, 1/3), 3 values `(Omega, dOmega/dt,
+    /// d2Omega/dt2)` for the spins (5/12, 1, 1/2); the cell moves by symplectic Euler
+    /// (deform with the current rates, then update the rates with the new stress).
+    fn step_gear(&mut self) -> Result<(), StepError> {
+        let dt = self.numerics.dt;
+        let rotation = self.model.modes().rotation;
+        let n = self.particles.len();
+        // Predictor.
+        self.drift(dt, |s, i| {
+            let (v, a, b) = (
+                s.particles.velocity[i],
+                s.gear.acceleration[i],
+                s.gear.jerk[i],
+            );
+            v * dt + a * (0.5 * dt * dt) + b * (dt * dt * dt / 6.0)
+        })?;
+        for i in 0..n {
+            let (a, b) = (self.gear.acceleration[i], self.gear.jerk[i]);
+            self.particles.velocity[i] += a * dt + b * (0.5 * dt * dt);
+            self.gear.acceleration[i] = a + b * dt;
+            if rotation {
+                let (w1, w2) = (self.gear.spin_rate[i], self.gear.spin_rate2[i]);
+                self.particles.spin[i] += w1 * dt + w2 * (0.5 * dt * dt);
+                self.gear.spin_rate[i] = w1 + w2 * dt;
+            }
+        }
+        self.update_list()?;
+        self.time += dt;
+        self.step += 1;
+        self.evaluate_pairs(Some(dt))?;
+        self.finish_pairs(dt);
+        // Corrector.
+        for i in 0..n {
+            let v = self.particles.velocity[i];
+            let a_new = self.acceleration(i, &v);
+            let da = a_new - self.gear.acceleration[i];
+            let corr = da * (0.5 * dt * dt);
+            self.particles.position[i] += corr * (1.0 / 6.0);
+            self.particles.velocity[i] = v + da * (5.0 / 12.0 * dt);
+            self.gear.acceleration[i] = a_new;
+            self.gear.jerk[i] += da * (1.0 / dt);
+            if rotation {
+                let w1_new = self.torque[i] / self.particles.inertia[i];
+                let dw = w1_new - self.gear.spin_rate[i];
+                self.particles.spin[i] += dw * (5.0 / 12.0 * dt);
+                self.gear.spin_rate[i] = w1_new;
+                self.gear.spin_rate2[i] += dw * (1.0 / dt);
+            }
+        }
+        self.check_velocities()?;
+        self.cell
+            .wrap_positions(&mut self.particles.position)
+            .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+        self.refresh_observables();
+        self.kick_cell(dt, self.time)?;
+        self.refresh_rates();
+        Ok(())
+    }
+}

@@ -1,0 +1,16 @@
+//! softdyn-packing: preparation of a dense static packing under a constant normal stress `P`
+//! (`MODEL.md`, "Preparation"): random loose configuration ([`loose_configuration`]),
+//! compaction by `P` alone (only the cell height moves), relaxation under the scene's real
+//! parameters until static ([`prepare`]), and the packing's summary ([`summarize`]).
+#![warn(missing_docs)]
+
+mod loose;
+mod prepare;
+mod summary;
+
+pub use loose::{MIN_LOOSE_GAP, loose_configuration};
+pub use prepare::{
+    CHECK_EVERY, COMPACTION_CELL_TIME, COMPACTION_DT_OVER_TM, Prepared, Progress,
+    RELAXATION_MIN_TIME, Stage, prepare,
+};
+pub use summary::{LOAD_BEARING_FRACTION, PackingSummary, summarize};

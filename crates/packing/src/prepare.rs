@@ -1,0 +1,251 @@
+//! Compression of the loose configuration by the normal stress `P` alone until static.
+//!
+//! The route (`docs/model.md`, "Preparation"):
+//! 1. **Compaction** (fast, not the physics of interest): the scene's material, the normal
+//!    mode only, the `implicit` contact scheme with velocity Verlet at `dt = 10 t_M`, and a
+//!    slow cell (`t_cell = 1 t_St`, so the box closes at a rate of about `1/t_St` and the
+//!    lubricated approach of the surfaces stays gentle). Only `H` moves. It runs until all
+//!    three thresholds of `[prepare]` hold at once: mean kinetic energy per particle,
+//!    `|H_dot|/H` and `|p_yy - P|/P`. A step that fails is retried with half the time step.
+//! 2. **Relaxation** under the scene's real parameters (modes, schemes, `dt`, cell response
+//!    time `t_cell = 0.5 t_i`) for at least [`RELAXATION_MIN_TIME`], and until the three
+//!    thresholds hold again: the packing is static under the dynamics it will be sheared with.
+
+use crate::loose::loose_configuration;
+use crate::summary::{PackingSummary, summarize};
+use softdyn_cell::Cell;
+use softdyn_experiment::{ExperimentError, Simulation, drive, numerics};
+use softdyn_integrator::{CellDrive, Particles};
+use softdyn_scene::{ContactScheme, Modes, ParticleScheme, Preset, Scene};
+
+/// Time step of the compaction stage over the Maxwell time.
+pub const COMPACTION_DT_OVER_TM: f64 = 10.0;
+/// Cell response time of the compaction stage, in `t_St`.
+pub const COMPACTION_CELL_TIME: f64 = 1.0;
+/// Shortest relaxation under the scene's real parameters, in `t_St`.
+pub const RELAXATION_MIN_TIME: f64 = 1.0;
+/// Simulated time between two checks of the thresholds, in `t_St`.
+pub const CHECK_EVERY: f64 = 0.05;
+
+/// Which stage of the preparation is running.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Compaction with the fast numerics.
+    Compaction,
+    /// Relaxation under the scene's real parameters.
+    Relaxation,
+}
+
+/// Where a preparation stands (handed to the progress callback at every check).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Stage.
+    pub stage: Stage,
+    /// Simulated time of the stage, in `t_St`.
+    pub time: f64,
+    /// The stage's time limit.
+    pub max_time: f64,
+    /// `|p_yy - P| / P`.
+    pub stress_error: f64,
+    /// Mean kinetic energy per particle, in `P d^3`.
+    pub kinetic_energy: f64,
+    /// `|H_dot| / H`, in `1/t_St`.
+    pub height_rate: f64,
+    /// Packing fraction.
+    pub packing_fraction: f64,
+}
+
+/// The measured residuals of a state against the `[prepare]` thresholds.
+fn residuals(sim: &Simulation, stage: Stage, time: f64, max_time: f64) -> Progress {
+    let o = sim.observables();
+    let n = sim.particles().len().max(1) as f64;
+    Progress {
+        stage,
+        time,
+        max_time,
+        stress_error: (-o.sigma[(1, 1)] - 1.0).abs(),
+        kinetic_energy: o.kinetic_energy / n,
+        height_rate: (o.h_dot / o.height).abs(),
+        packing_fraction: sim.particles().solid_volume() / sim.cell().volume(),
+    }
+}
+
+fn converged(p: &Progress, scene: &Scene) -> bool {
+    let t = &scene.prepare;
+    p.stress_error < t.max_stress_error
+        && p.kinetic_energy < t.max_kinetic_energy
+        && p.height_rate < t.max_height_rate
+}
+
+/// The compaction scene: the scene's material, normal mode only, fast numerics.
+fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
+    let mut s = scene.clone();
+    s.modes = Modes {
+        sliding: false,
+        rotation: false,
+    };
+    s.numerics.preset = Preset::Custom;
+    s.numerics.particle_scheme = ParticleScheme::Verlet;
+    s.numerics.contact_scheme = ContactScheme::Implicit;
+    s.numerics.dt_over_tm = dt_over_tm;
+    s
+}
+
+/// Runs `sim` until `done` or `max_time`, checking every [`CHECK_EVERY`]; a failed step is
+/// retried from the last good state with half the time step when `retry` is set (compaction
+/// only), up to 6 halvings.
+fn run_until(
+    sim: &mut Simulation,
+    stage: Stage,
+    max_time: f64,
+    mut done: impl FnMut(&Progress) -> bool,
+    progress: &mut dyn FnMut(&Progress),
+    mut retry: Option<(&Scene, &mut f64)>,
+) -> Result<Progress, ExperimentError> {
+    let t0 = sim.time();
+    let mut next_check = t0;
+    loop {
+        let t = sim.time() - t0;
+        if sim.time() >= next_check {
+            let p = residuals(sim, stage, t, max_time);
+            progress(&p);
+            if done(&p) {
+                return Ok(p);
+            }
+            if t >= max_time {
+                return Err(ExperimentError::NotConverged(format!(
+                    "the packing is not static after {max_time} t_St of {stage:?}: |p_yy - P|/P = {:.2e}, \
+                     kinetic energy per particle = {:.2e}, |H_dot|/H = {:.2e}; raise prepare.max_time or loosen \
+                     the [prepare] thresholds",
+                    p.stress_error, p.kinetic_energy, p.height_rate
+                )));
+            }
+            next_check += CHECK_EVERY;
+        }
+        match sim.step() {
+            Ok(()) => {}
+            Err(e) => match retry.as_mut() {
+                Some((scene, dt_over_tm)) if **dt_over_tm > COMPACTION_DT_OVER_TM / 64.0 => {
+                    **dt_over_tm *= 0.5;
+                    let s = compaction_scene(scene, **dt_over_tm);
+                    let snap = sim.to_snapshot(&s, softdyn_scene::StateKind::Packing);
+                    let numerics = numerics(&s)?;
+                    let drive = sim.drive();
+                    *sim = Simulation::from_snapshot("(compaction)", &snap, &s, drive, numerics)?;
+                }
+                _ => return Err(e.into()),
+            },
+        }
+    }
+}
+
+/// The outcome of [`prepare`].
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The static packing (time reset to 0), under the scene's real parameters.
+    pub simulation: Simulation,
+    /// Its summary.
+    pub summary: PackingSummary,
+    /// Simulated time of the compaction stage, in `t_St`.
+    pub compaction_time: f64,
+    /// Simulated time of the relaxation stage, in `t_St`.
+    pub relaxation_time: f64,
+    /// Steps taken in total.
+    pub steps: u64,
+    /// Time step the compaction ended with, over `t_M`.
+    pub compaction_dt_over_tm: f64,
+}
+
+/// Prepares a static packing for `scene`: random loose configuration, compaction by `P`
+/// (only `H` moves), relaxation under the scene's parameters. `progress` is called at every
+/// check of the thresholds.
+pub fn prepare(
+    scene: &Scene,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Prepared, ExperimentError> {
+    scene
+        .validate()
+        .map_err(|e| ExperimentError::Scene(format!("{}: {}", e.key, e.reason)))?;
+    let (positions, radii) = loose_configuration(scene)?;
+    let [lx, h, lz] = scene.initial_box();
+    let cell = Cell::new(lx, h, lz, scene.interaction_range())
+        .map_err(|e| ExperimentError::Scene(format!("initial box: {e}")))?;
+    let particles = Particles::spheres(positions, radii, scene.material.ti);
+
+    // Stage 1: compaction.
+    let mut dt_over_tm = COMPACTION_DT_OVER_TM;
+    let fast = compaction_scene(scene, dt_over_tm);
+    let slow_cell = CellDrive {
+        pressure: Some(1.0),
+        shear: None,
+        response_time: COMPACTION_CELL_TIME,
+    };
+    let mut sim = Simulation::build(
+        &fast,
+        particles,
+        cell,
+        slow_cell,
+        numerics(&fast)?,
+        Vec::new(),
+        None,
+    )?;
+    let max_time = scene.prepare.max_time;
+    let p1 = run_until(
+        &mut sim,
+        Stage::Compaction,
+        max_time,
+        |p| converged(p, scene),
+        progress,
+        Some((scene, &mut dt_over_tm)),
+    )?;
+    let steps1 = sim.step_count();
+
+    // Stage 2: relaxation under the real parameters (fresh system, time 0).
+    let snap = sim.to_snapshot(
+        &compaction_scene(scene, dt_over_tm),
+        softdyn_scene::StateKind::Packing,
+    );
+    let mut clean = snap.clone();
+    for p in clean.particles.iter_mut() {
+        p.higher_derivatives.clear();
+    }
+    clean.cell.extra.clear();
+    clean.time = 0.0;
+    clean.step = 0;
+    let mut sim = Simulation::from_snapshot(
+        "(relaxation)",
+        &clean,
+        scene,
+        drive(scene, None),
+        numerics(scene)?,
+    )?;
+    let p2 = run_until(
+        &mut sim,
+        Stage::Relaxation,
+        max_time,
+        |p| p.time >= RELAXATION_MIN_TIME && converged(p, scene),
+        progress,
+        None,
+    )?;
+    let steps2 = sim.step_count();
+    // Restart the clock: the packing is the t = 0 of the shear runs.
+    let mut snap = sim.to_snapshot(scene, softdyn_scene::StateKind::Packing);
+    snap.time = 0.0;
+    snap.step = 0;
+    let simulation = Simulation::from_snapshot(
+        "(packing)",
+        &snap,
+        scene,
+        drive(scene, None),
+        numerics(scene)?,
+    )?;
+    let summary = summarize(&simulation);
+    Ok(Prepared {
+        simulation,
+        summary,
+        compaction_time: p1.time,
+        relaxation_time: p2.time,
+        steps: steps1 + steps2,
+        compaction_dt_over_tm: dt_over_tm,
+    })
+}

@@ -1,0 +1,99 @@
+//! Named numerics presets: the single place where the values of `faithful` and `fast` live.
+//!
+//! A preset fixes the four *numerical* choices of a scene: the particle scheme, the contact-state
+//! scheme, the time step `dt / t_M` and the Verlet-list skin. It never touches the physics (the
+//! cut-off, the material, the modes): those are the scene's own keys.
+
+use serde::{Deserialize, Serialize};
+
+/// Integration scheme of the particles' Newton equations (positions, velocities, spins).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ParticleScheme {
+    /// The paper's predictor-corrector (Gear) scheme; carries higher time derivatives in its
+    /// state (`ParticleRecord::higher_derivatives`).
+    Gear,
+    /// Velocity Verlet; no extra state.
+    Verlet,
+}
+
+/// Update of the per-pair contact states (`delta`, `theta`), MODEL.md Eq. (B2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactScheme {
+    /// The paper's explicit (forward Euler) update, stable for `dt <~ t_M`.
+    Explicit,
+    /// An implicit update of the stiff spring-gap series element, meant for `dt >> t_M`.
+    Implicit,
+}
+
+/// Name of a numerics preset, the scene key `numerics.preset`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// The paper's numerics: Gear particles, explicit contacts, `dt = t_M / 5` ([`FAITHFUL`]).
+    Faithful,
+    /// The cheapest settings whose Delta stays within 2 % of `faithful` ([`FAST`]; provisional
+    /// until the measurements of issue 6 fill it in).
+    Fast,
+    /// No preset: the scene's own `particle_scheme`, `contact_scheme`, `dt_over_tm`, `skin`.
+    Custom,
+}
+
+impl Preset {
+    /// The numerics this preset prescribes, or `None` for [`Preset::Custom`].
+    pub fn values(self) -> Option<NumericsPreset> {
+        match self {
+            Preset::Faithful => Some(FAITHFUL),
+            Preset::Fast => Some(FAST),
+            Preset::Custom => None,
+        }
+    }
+
+    /// The preset's name as written in a scene file (`"faithful"`, `"fast"`, `"custom"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Faithful => "faithful",
+            Preset::Fast => "fast",
+            Preset::Custom => "custom",
+        }
+    }
+}
+
+/// The four numerical choices a preset fixes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NumericsPreset {
+    /// Particle integration scheme.
+    pub particle_scheme: ParticleScheme,
+    /// Contact-state update scheme.
+    pub contact_scheme: ContactScheme,
+    /// Time step over the Maxwell time, `dt / t_M` with `t_M = eta / E = kappa / (3 pi)`.
+    pub dt_over_tm: f64,
+    /// Verlet-list skin, a length in units of `d`.
+    pub skin: f64,
+}
+
+/// The paper's numerics (its Appendix B): predictor-corrector particles, explicit (Euler) contact
+/// states, `dt = t_M / 5`. The paper has no neighbour list, so the skin (which only changes the
+/// cost, never the result, when lists are rebuilt in time) is our choice: `0.1 d`.
+pub const FAITHFUL: NumericsPreset = NumericsPreset {
+    particle_scheme: ParticleScheme::Gear,
+    contact_scheme: ContactScheme::Explicit,
+    dt_over_tm: 0.2,
+    skin: 0.1,
+};
+
+/// PROVISIONAL values of the `fast` preset, NOT yet measured.
+///
+/// Issue 6 measures Delta against cost for `dt_over_tm` in 0.2..20+, both schemes and two skins,
+/// and defines `fast` as the cheapest setting whose Delta stays within 2 % of [`FAITHFUL`] at
+/// `h0 = 2e-3` and `h0 = 5e-2`. Until then `fast` is the implicit contact update at
+/// `dt = t_M` (5x fewer steps than faithful) with a wider skin. Change the numbers HERE only:
+/// scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them from this constant
+/// (the default scene text only refers to it by name).
+pub const FAST: NumericsPreset = NumericsPreset {
+    particle_scheme: ParticleScheme::Gear,
+    contact_scheme: ContactScheme::Implicit,
+    dt_over_tm: 1.0,
+    skin: 0.15,
+};

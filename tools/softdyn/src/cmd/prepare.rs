@@ -1,0 +1,149 @@
+//! `softdyn prepare`: a dense static packing under the normal stress P, written to a state file.
+
+use super::CmdResult;
+use crate::output::{BoxError, num};
+use crate::progress;
+use crate::scene_args::{NumericsFlags, PhysicsFlags, SceneFile, overrides, print_warnings};
+use softdyn_packing::{PackingSummary, Prepared, Progress, Stage, prepare};
+use softdyn_scene::{Scene, StateKind};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Prepare a dense static packing under the confining stress P
+///
+/// A random loose configuration (system.initial_packing_fraction) is compressed by the normal
+/// stress P alone (only the cell height H moves), first with fast numerics, then relaxed under
+/// the scene's real parameters until static: mean kinetic energy per particle, |dH/dt|/H and
+/// |p_yy - P|/P below the thresholds of [prepare] in the scene (docs/model.md).
+///
+/// The scene is --scene FILE (or the default scene, the paper's Table II: N = 1000) with the
+/// flags below applied on top. The packing is written atomically to --out as a JSON state file
+/// (particles, pair states, cell, the full scene, seed, softdyn version) that `softdyn shear
+/// --packing` reads. A progress line on stderr (terminals only) shows the residual stress and
+/// the kinetic energy as the packing relaxes; at the end a summary is printed.
+///
+/// Units: lengths in d, stresses in P, times in t_St = 3 pi eta / P.
+///
+/// Example: softdyn prepare --n 500 --h0 1e-2 --out packing.json
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    #[command(flatten)]
+    pub scene: SceneFile,
+    #[command(flatten)]
+    pub physics: PhysicsFlags,
+    #[command(flatten)]
+    pub numerics: NumericsFlags,
+    /// Where to write the packing (JSON state file; its folder is created if needed).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// Runs `softdyn prepare`.
+pub fn run(args: &Args) -> CmdResult {
+    let base = args.scene.load(Scene::default)?;
+    let scene = overrides(Some(&args.physics), Some(&args.numerics), None).apply(&base)?;
+    print_warnings(&scene);
+    let (prepared, wall) = prepare_and_write(&scene, &args.out)?;
+    Ok(summary_text(&scene, &prepared, wall, &args.out))
+}
+
+/// Creates the folder of `out`, prepares the packing of `scene` with a progress line, writes it
+/// to `out` atomically; returns it with the wall time in seconds.
+pub fn prepare_and_write(scene: &Scene, out: &Path) -> Result<(Prepared, f64), BoxError> {
+    create_parent(out)?;
+    let bar = progress::spinner("prepare");
+    let start = Instant::now();
+    let result = prepare(scene, &mut |p: &Progress| bar.set_message(progress_text(p)));
+    bar.finish_and_clear();
+    let prepared = result?;
+    let wall = start.elapsed().as_secs_f64();
+    prepared
+        .simulation
+        .to_snapshot(scene, StateKind::Packing)
+        .write_atomic(out)?;
+    Ok((prepared, wall))
+}
+
+/// Creates the folder that will hold `path`, so a bad path fails before the computation.
+pub fn create_parent(path: &Path) -> Result<(), BoxError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create the folder '{}': {e}", dir.display()))?;
+    }
+    if path.is_dir() {
+        return Err(format!("--out '{}' is a folder, expected a file name", path.display()).into());
+    }
+    Ok(())
+}
+
+fn progress_text(p: &Progress) -> String {
+    let stage = match p.stage {
+        Stage::Compaction => "compaction",
+        Stage::Relaxation => "relaxation",
+    };
+    format!(
+        "{stage} t = {:.2} t_St  |p_yy-P|/P = {:.2e}  KE/N = {:.2e} P d^3  |dH/dt|/H = {:.2e}  phi = {:.4}",
+        p.time, p.stress_error, p.kinetic_energy, p.height_rate, p.packing_fraction
+    )
+}
+
+/// The one-screen summary of a prepared packing.
+pub fn summary_text(scene: &Scene, prepared: &Prepared, wall: f64, out: &Path) -> String {
+    let s: &PackingSummary = &prepared.summary;
+    let mut t = String::new();
+    let m = &scene.material;
+    let _ = writeln!(
+        t,
+        "packing of N = {} particles under P = 1 (h0 = {}, kappa = {}, alpha = {}, ti = {}, seed = {})",
+        s.n, m.h0, m.kappa, m.alpha, m.ti, scene.system.seed
+    );
+    let _ = writeln!(t, "  packing fraction      {:.4}", s.packing_fraction);
+    let _ = writeln!(
+        t,
+        "  cell                  H = {} d, Lx = {} d, Lz = {} d",
+        num(s.height),
+        num(s.lx),
+        num(s.lz)
+    );
+    let _ = writeln!(
+        t,
+        "  coordination Z        {:.3} ({} load-bearing of {} pairs within the cut-off)",
+        s.coordination, s.load_bearing_pairs, s.pairs
+    );
+    let gap = if s.mean_gap_over_h0.is_finite() {
+        format!("{:.4}", s.mean_gap_over_h0)
+    } else {
+        "- (no load-bearing pair)".to_owned()
+    };
+    let _ = writeln!(t, "  mean gap / h0         {gap} (load-bearing pairs)");
+    let _ = writeln!(
+        t,
+        "  residual stress       (p_yy - P)/P = {:.3e}, sigma_xy/P = {:.3e} (threshold {:.1e})",
+        s.residual_stress, s.shear_stress, scene.prepare.max_stress_error
+    );
+    let _ = writeln!(
+        t,
+        "  kinetic energy        {:.3e} P d^3 per particle (threshold {:.1e})",
+        s.kinetic_energy, scene.prepare.max_kinetic_energy
+    );
+    let _ = writeln!(
+        t,
+        "  simulated time        {:.3} t_St compaction (dt = {} t_M at the end) + {:.3} t_St relaxation, {} steps",
+        prepared.compaction_time,
+        num(prepared.compaction_dt_over_tm),
+        prepared.relaxation_time,
+        prepared.steps
+    );
+    let _ = writeln!(
+        t,
+        "  numerics              preset {}, dt = {} t_M = {} t_St",
+        scene.numerics.preset.name(),
+        scene.numerics.dt_over_tm,
+        num(scene.dt())
+    );
+    let _ = writeln!(t, "  wall time             {wall:.1} s");
+    let _ = writeln!(t, "written to {}", out.display());
+    t
+}

@@ -1,0 +1,52 @@
+//! `softdyn`: the command line of the softdyn workspace, one thin subcommand per step.
+//!
+//! Every subcommand parses its arguments (clap derive), calls the library crates, and formats
+//! the result. Errors are printed as `error: ...` on stderr with a non-zero exit status.
+
+mod cmd;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::io::Write;
+use std::process::ExitCode;
+
+/// Soft Dynamics of dense suspensions of elastic particles in a viscous liquid.
+///
+/// Reduced units everywhere unless a subcommand says otherwise: lengths in particle
+/// diameters d, stresses in the confining stress P, times in Stokes times t_St = 3 pi eta / P.
+/// The model is that of Rognon, Einav and Gay, "Internal relaxation time in immersed
+/// particulate materials" (see docs/model.md).
+#[derive(Debug, Parser)]
+#[command(name = "softdyn", version, about, long_about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Timescales(cmd::timescales::Args),
+    TwoBody(cmd::two_body::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Timescales(args) => cmd::timescales::run(args),
+        Command::TwoBody(args) => cmd::two_body::run(args),
+    };
+    match result.and_then(|text| output::print_stdout(&text)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            let mut msg = format!("error: {err}");
+            let mut source = err.source();
+            while let Some(cause) = source {
+                msg.push_str(&format!("\n  caused by: {cause}"));
+                source = cause.source();
+            }
+            // stderr may be closed too; nothing more to do then.
+            let _ = writeln!(std::io::stderr(), "{msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

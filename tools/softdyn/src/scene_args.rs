@@ -1,0 +1,226 @@
+//! Command-line flags shared by the pipeline subcommands: the scene file and the overrides of
+//! its keys, in three groups (physics and system, numerics, protocol) so that each subcommand
+//! offers only the ones that make sense for it.
+
+use crate::output::BoxError;
+use clap::ValueEnum;
+use softdyn_scene::{ContactScheme, Overrides, ParticleScheme, Preset, Scene};
+use std::path::{Path, PathBuf};
+
+/// The scene file (`--scene`); without it the subcommand's built-in scene is used.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SceneFile {
+    /// Scene file (TOML; `softdyn scene --default` prints a complete commented one). Keys left
+    /// out take the paper's Table II values.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+}
+
+impl SceneFile {
+    /// The scene of `--scene`, or `fallback()` without it.
+    pub fn load(&self, fallback: fn() -> Scene) -> Result<Scene, BoxError> {
+        match &self.scene {
+            Some(path) => Ok(Scene::from_toml_file(path)?),
+            None => Ok(fallback()),
+        }
+    }
+}
+
+/// Overrides of the material and system keys (they change the packing itself).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PhysicsFlags {
+    /// Number of particles N (`system.n`).
+    #[arg(long)]
+    pub n: Option<usize>,
+    /// Seed of the random loose configuration (`system.seed`, 0 ..= 2^63 - 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Steric length h0 in units of d (`material.h0`; the paper: 8e-4 .. 1e-1).
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    pub h0: Option<f64>,
+    /// Reduced stress kappa = P/E (`material.kappa`; the paper: 1e-3).
+    #[arg(long, allow_hyphen_values = true)]
+    pub kappa: Option<f64>,
+    /// Steric exponent alpha (`material.alpha`; the paper: 8).
+    #[arg(long, allow_hyphen_values = true)]
+    pub alpha: Option<f64>,
+    /// Inertial time t_i/t_St (`material.ti`, mass m = ti^2; the paper: 0.1).
+    #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
+    pub ti: Option<f64>,
+    /// Model the tangential (sliding) mode: true or false (`modes.sliding`).
+    #[arg(long, value_name = "BOOL")]
+    pub sliding: Option<bool>,
+    /// Model particle spins and pair rotations: true or false (`modes.rotation`).
+    #[arg(long, value_name = "BOOL")]
+    pub rotation: Option<bool>,
+    /// Interaction cut-off on the surface separation, in d (`numerics.cutoff`; the paper: 0.25).
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    pub cutoff: Option<f64>,
+}
+
+impl PhysicsFlags {
+    fn set(&self, o: &mut Overrides) {
+        o.n = self.n;
+        o.seed = self.seed;
+        o.h0 = self.h0;
+        o.kappa = self.kappa;
+        o.alpha = self.alpha;
+        o.ti = self.ti;
+        o.sliding = self.sliding;
+        o.rotation = self.rotation;
+        o.cutoff = self.cutoff;
+    }
+}
+
+/// Overrides of the numerics (they change the cost and the accuracy, not the physics).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct NumericsFlags {
+    /// Numerics preset: faithful (the paper's), fast, or custom (`numerics.preset`); applied
+    /// before the other numerics flags.
+    #[arg(long, value_enum)]
+    pub preset: Option<PresetArg>,
+    /// Particle scheme: gear (the paper's) or verlet (`numerics.particle_scheme`).
+    #[arg(long, value_enum)]
+    pub particle_scheme: Option<ParticleSchemeArg>,
+    /// Contact-state update: explicit (the paper's) or implicit (`numerics.contact_scheme`).
+    #[arg(long, value_enum)]
+    pub contact_scheme: Option<ContactSchemeArg>,
+    /// Time step over the Maxwell time t_M = kappa/(3 pi) (`numerics.dt_over_tm`; the paper: 0.2).
+    #[arg(long, value_name = "T_M", allow_hyphen_values = true)]
+    pub dt_over_tm: Option<f64>,
+    /// Verlet-list skin, in d (`numerics.skin`; cost only).
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    pub skin: Option<f64>,
+}
+
+impl NumericsFlags {
+    fn set(&self, o: &mut Overrides) {
+        o.preset = self.preset.map(Into::into);
+        o.particle_scheme = self.particle_scheme.map(Into::into);
+        o.contact_scheme = self.contact_scheme.map(Into::into);
+        o.dt_over_tm = self.dt_over_tm;
+        o.skin = self.skin;
+    }
+}
+
+/// Overrides of the creep protocol `tau(t) = tau_f (1 - exp(-t/(beta t_St)))` at constant P.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ProtocolFlags {
+    /// Final shear stress over the normal stress, tau_f/P (`protocol.tau`; the paper: 0.05 .. 1).
+    #[arg(long, value_name = "P", allow_hyphen_values = true)]
+    pub tau: Option<f64>,
+    /// Rise time of the shear stress, in t_St (`protocol.beta`; the paper: 1).
+    #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
+    pub beta: Option<f64>,
+    /// Longest simulated time, in t_St (`protocol.t_max`).
+    #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
+    pub t_max: Option<f64>,
+    /// Interval between rows of series.csv, in t_St (`protocol.sample_every`).
+    #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
+    pub sample_every: Option<f64>,
+    /// Stop once the shear strain gamma reaches this (`protocol.stop_strain`; 3 = 300 %).
+    #[arg(long, value_name = "STRAIN", allow_hyphen_values = true)]
+    pub stop_strain: Option<f64>,
+    /// Interval between checkpoints, in simulated t_St (`protocol.checkpoint_every`).
+    #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
+    pub checkpoint_every: Option<f64>,
+}
+
+impl ProtocolFlags {
+    fn set(&self, o: &mut Overrides) {
+        o.tau = self.tau;
+        o.beta = self.beta;
+        o.t_max = self.t_max;
+        o.sample_every = self.sample_every;
+        o.stop_strain = self.stop_strain;
+        o.checkpoint_every = self.checkpoint_every;
+    }
+}
+
+/// The [`Overrides`] of the flag groups a subcommand has.
+pub fn overrides(
+    physics: Option<&PhysicsFlags>,
+    numerics: Option<&NumericsFlags>,
+    protocol: Option<&ProtocolFlags>,
+) -> Overrides {
+    let mut o = Overrides::default();
+    if let Some(p) = physics {
+        p.set(&mut o);
+    }
+    if let Some(n) = numerics {
+        n.set(&mut o);
+    }
+    if let Some(p) = protocol {
+        p.set(&mut o);
+    }
+    o
+}
+
+/// Prints the scene's non-fatal remarks on stderr as `warning: ...` lines.
+pub fn print_warnings(scene: &Scene) {
+    for w in scene.warnings() {
+        crate::output::warn(&w);
+    }
+}
+
+/// `path` for messages: as given.
+pub fn shown(path: &Path) -> String {
+    path.display().to_string()
+}
+
+/// CLI spelling of [`Preset`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// The paper's numerics: Gear, explicit contacts, dt = t_M / 5.
+    Faithful,
+    /// Cheaper numerics whose Delta stays within 2 % of faithful (softdyn_scene::FAST).
+    Fast,
+    /// The scene's own particle_scheme, contact_scheme, dt_over_tm and skin.
+    Custom,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Preset {
+        match p {
+            PresetArg::Faithful => Preset::Faithful,
+            PresetArg::Fast => Preset::Fast,
+            PresetArg::Custom => Preset::Custom,
+        }
+    }
+}
+
+/// CLI spelling of [`ParticleScheme`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ParticleSchemeArg {
+    /// The paper's predictor-corrector.
+    Gear,
+    /// Velocity Verlet.
+    Verlet,
+}
+
+impl From<ParticleSchemeArg> for ParticleScheme {
+    fn from(p: ParticleSchemeArg) -> ParticleScheme {
+        match p {
+            ParticleSchemeArg::Gear => ParticleScheme::Gear,
+            ParticleSchemeArg::Verlet => ParticleScheme::Verlet,
+        }
+    }
+}
+
+/// CLI spelling of [`ContactScheme`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContactSchemeArg {
+    /// The paper's explicit Euler update (dt <~ t_M).
+    Explicit,
+    /// Implicit update of the spring-gap element (dt >> t_M).
+    Implicit,
+}
+
+impl From<ContactSchemeArg> for ContactScheme {
+    fn from(c: ContactSchemeArg) -> ContactScheme {
+        match c {
+            ContactSchemeArg::Explicit => ContactScheme::Explicit,
+            ContactSchemeArg::Implicit => ContactScheme::Implicit,
+        }
+    }
+}
