@@ -54,14 +54,19 @@ fn a_packing_sheared_at_tau_p_flows_with_the_applied_stresses() {
         let cell = sim.cell();
         let p = sim.particles();
         for (x, v) in p.position.iter().zip(&p.velocity) {
-            let b = ((x.y / cell.h()) * bins as f64).floor().clamp(0.0, bins as f64 - 1.0) as usize;
+            let b = ((x.y / cell.h()) * bins as f64)
+                .floor()
+                .clamp(0.0, bins as f64 - 1.0) as usize;
             let vx = cell.absolute_velocity(x, v).x;
             profile[b].0 += vx;
             profile[b].1 += 1.0;
         }
     }
     let (sxy, pyy, rate) = (sxy / count, pyy / count, rate / rate_n);
-    assert!(rate > 1e-3, "the packing must flow at tau = P: mean gamma_dot = {rate}");
+    assert!(
+        rate > 1e-3,
+        "the packing must flow at tau = P: mean gamma_dot = {rate}"
+    );
     assert!((sxy - 1.0).abs() < 0.05, "<sigma_xy> = {sxy}, applied 1");
     assert!((pyy - 1.0).abs() < 0.05, "<p_yy> = {pyy}, applied 1");
     // Mean v_x(y) against the homogeneous profile gamma_dot (y - H/2): linear, no jump at the
@@ -93,7 +98,10 @@ fn a_killed_shear_run_resumes_bit_for_bit() {
     protocol.checkpoint_every = 0.3;
     let whole = tmp("whole");
     let mut run = ShearRun::start(&whole, "p", &snap, &scene, protocol.clone()).expect("start");
-    assert_eq!(run.run(None, 1.0, &mut |_| {}).expect("run"), StopReason::TimeLimit);
+    assert_eq!(
+        run.run(None, 1.0, &mut |_| {}).expect("run"),
+        StopReason::TimeLimit
+    );
     // Interrupted: stop after an arbitrary number of steps (past a checkpoint), drop the run
     // (as a kill would: what is not checkpointed is lost), resume from the folder.
     let cut = tmp("cut");
@@ -105,7 +113,10 @@ fn a_killed_shear_run_resumes_bit_for_bit() {
     );
     drop(run);
     let mut run = ShearRun::resume(&cut).expect("resume");
-    assert_eq!(run.run(None, 1.0, &mut |_| {}).expect("rest"), StopReason::TimeLimit);
+    assert_eq!(
+        run.run(None, 1.0, &mut |_| {}).expect("rest"),
+        StopReason::TimeLimit
+    );
     for f in [files::SERIES, files::FINAL] {
         let a = std::fs::read(whole.join(f)).expect("whole");
         let b = std::fs::read(cut.join(f)).expect("cut");

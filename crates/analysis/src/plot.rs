@@ -628,3 +628,98 @@ pub fn delta_vs_h0_figure(
         Ok(())
     })
 }
+
+/// One group of points of [`loglog_scatter_figure`] (one colour, one legend entry).
+#[derive(Debug, Clone)]
+pub struct ScatterGroup {
+    /// Legend text.
+    pub label: String,
+    /// Points `(x, y)`, both positive (others are skipped).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A log-log scatter plot of labelled point groups (e.g. error against cost in
+/// `docs/accuracy.md`), written atomically as PNG.
+pub fn loglog_scatter_figure(
+    groups: &[ScatterGroup],
+    x_desc: &str,
+    y_desc: &str,
+    path: &Path,
+    opts: &PlotOptions,
+) -> Result<(), AnalysisError> {
+    let fail = |message: String| AnalysisError::Plot {
+        path: path.display().to_string(),
+        message,
+    };
+    let all: Vec<(f64, f64)> = groups
+        .iter()
+        .flat_map(|g| g.points.iter().copied())
+        .filter(|&(x, y)| x > 0.0 && y > 0.0 && x.is_finite() && y.is_finite())
+        .collect();
+    if all.is_empty() {
+        return Err(fail("no positive point to draw".to_string()));
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0_f64, f64::INFINITY, 0.0_f64);
+    for &(x, y) in &all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let (x0, x1, y0, y1) = (x0 / 2.0, x1 * 2.0, y0 / 3.0, y1 * 3.0);
+    let title = opts.title.clone().unwrap_or_default();
+    let palette = [
+        RGBColor(0, 90, 190),
+        RGBColor(200, 30, 30),
+        RGBColor(20, 140, 40),
+        RGBColor(150, 60, 170),
+        RGBColor(230, 130, 0),
+        RGBColor(0, 150, 160),
+        RGBColor(90, 90, 90),
+    ];
+    render_atomic(path, opts, |tmp| {
+        let root = BitMapBackend::new(tmp, (opts.width, opts.height)).into_drawing_area();
+        root.fill(&WHITE).map_err(perr)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&title, ("sans-serif", fs(opts, 24.0)))
+            .margin(20)
+            .x_label_area_size(fs(opts, 55.0) as u32)
+            .y_label_area_size(fs(opts, 80.0) as u32)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(perr)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .x_label_formatter(&|x| nice(*x))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .axis_desc_style(("sans-serif", fs(opts, 20.0)))
+            .label_style(("sans-serif", fs(opts, 15.0)))
+            .draw()
+            .map_err(perr)?;
+        for (k, g) in groups.iter().enumerate() {
+            let c = palette[k % palette.len()];
+            let pts: Vec<(f64, f64)> = g
+                .points
+                .iter()
+                .copied()
+                .filter(|&(x, y)| x > 0.0 && y > 0.0 && x.is_finite() && y.is_finite())
+                .collect();
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
+                .map_err(perr)?
+                .label(g.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", fs(opts, 15.0)))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(perr)?;
+        root.present().map_err(perr)?;
+        Ok(())
+    })
+}

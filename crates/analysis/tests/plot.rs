@@ -246,3 +246,38 @@ fn delta_vs_h0_renders_points_bars_and_curves() {
     ));
     only(&d, &["delta_vs_h0.png"]);
 }
+
+#[test]
+fn a_loglog_scatter_is_a_png_of_the_requested_size_and_refuses_no_points() {
+    use softdyn_analysis::plot::{PlotOptions, ScatterGroup, loglog_scatter_figure};
+    let dir = std::env::temp_dir().join(format!("softdyn-scatter-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s.png");
+    let groups = vec![
+        ScatterGroup {
+            label: "a".into(),
+            points: vec![(1.0, 1e-3), (10.0, 1e-4)],
+        },
+        ScatterGroup {
+            label: "b".into(),
+            points: vec![(3.0, 2e-2), (-1.0, 5.0)],
+        },
+    ];
+    let opts = PlotOptions {
+        width: 640,
+        height: 480,
+        title: Some("error against cost".into()),
+    };
+    loglog_scatter_figure(&groups, "wall s", "error", &path, &opts).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert_eq!((w, h), (640, 480));
+    let empty = vec![ScatterGroup {
+        label: "none".into(),
+        points: vec![(0.0, 1.0)],
+    }];
+    assert!(loglog_scatter_figure(&empty, "x", "y", &dir.join("e.png"), &opts).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -254,7 +254,6 @@ impl ShearRun {
                  or choose another --out folder",
             ));
         }
-        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let mut start = snap.clone();
         // The shear run starts its own clock and strain.
         start.time = 0.0;
@@ -270,6 +269,8 @@ impl ShearRun {
             drive(scene, Some(protocol.stress())),
             numerics(scene)?,
         )?;
+        // The folder is created only once the packing has been accepted.
+        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let path = dir.join(files::SERIES);
         let mut header = SERIES_COLUMNS.join(",");
         header.push('\n');

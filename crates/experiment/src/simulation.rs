@@ -11,8 +11,9 @@ use softdyn_integrator::{
 use softdyn_scene::{ContactScheme, Scene};
 
 /// Response time of the stress-controlled cell over the inertial time, `t_cell / t_i`
-/// (`docs/model.md`, "The cell"): the cell answers twice as fast as a particle.
-pub const CELL_TIME_OVER_TI: f64 = 0.5;
+/// (`docs/model.md`, "The cell"): a perturbed height decays as `exp(-t/(2 t_cell))`, so the
+/// cell answers within `2 t_cell = t_i / 2`.
+pub const CELL_TIME_OVER_TI: f64 = 0.25;
 
 /// A system whose pair law is the scene's: normal mode only when sliding and rotation are
 /// both off (the cheap kernel), the full law otherwise.

@@ -6,8 +6,8 @@
 //! - `particles[k].higher_derivatives` = `[force, torque, acceleration, jerk, spin_rate,
 //!   spin_rate2]` (the forces at the stored state and the Gear history), so a restart
 //!   continues bit for bit with either particle scheme;
-//! - `cell.extra` = `[reach, offset_lo, offset_wraps, strain_lo, sum f (x) l (9, row-major),
-//!   dissipated, stiffness_work, cutoff_loss]`;
+//! - `cell.extra` = `[reach, offset_lo, offset_wraps, strain_lo, sum f (x) l (9, row-major)]`;
+//!   the energy ledger is a diagnostic of one session and restarts at zero;
 //! - `pairs[k]`: the pair state exactly as the pair law stores it: `gap` (the normal state
 //!   variable, `delta_n = |branch| - R_i - R_j - gap`), `delta_t`, `theta`, `branch`.
 
@@ -22,7 +22,7 @@ use softdyn_integrator::{
 use softdyn_scene::{CellRecord, PairRecord, ParticleRecord, Scene, Snapshot, StateKind};
 
 const DERIVATIVES: usize = 6;
-const CELL_EXTRA: usize = 4 + 9 + 3;
+const CELL_EXTRA: usize = 4 + 9;
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
@@ -48,8 +48,6 @@ fn cell_record(cell: &Cell, continuation: &Continuation) -> CellRecord {
             extra.push(fl[(r, c)]);
         }
     }
-    let l = &continuation.ledger;
-    extra.extend([l.dissipated, l.stiffness_work, l.cutoff_loss]);
     CellRecord {
         lx: cell.lx(),
         lz: cell.lz(),
@@ -62,7 +60,7 @@ fn cell_record(cell: &Cell, continuation: &Continuation) -> CellRecord {
     }
 }
 
-/// The contact stress `sum f (x) l` and the energy ledger saved with a cell.
+/// The contact stress `sum f (x) l` saved with a cell, and the (fresh) energy ledger.
 type CellRestart = (Matrix3<f64>, EnergyLedger);
 
 /// The cell of a record, and the stress/ledger part of its restart data (if present).
@@ -75,22 +73,26 @@ fn cell_from_record(
         file: file.to_string(),
         reason,
     };
-    let (reach, offset_lo, wraps, strain_lo, rest) = if r.extra.len() == CELL_EXTRA {
-        (
-            r.extra[0],
-            r.extra[1],
-            r.extra[2] as i64,
-            r.extra[3],
-            Some(&r.extra[4..]),
-        )
-    } else if r.extra.is_empty() {
-        (scene.interaction_range(), 0.0, 0, 0.0, None)
-    } else {
-        return Err(bad(format!(
-            "cell.extra holds {} numbers; expected 0 or {CELL_EXTRA}",
-            r.extra.len()
-        )));
-    };
+    // 16 numbers: files of the first development builds, which also held the energy ledger
+    // (a diagnostic of one session, ignored).
+    let (reach, offset_lo, wraps, strain_lo, rest) =
+        if r.extra.len() == CELL_EXTRA || r.extra.len() == CELL_EXTRA + 3 {
+            (
+                r.extra[0],
+                r.extra[1],
+                r.extra[2] as i64,
+                r.extra[3],
+                Some(&r.extra[4..CELL_EXTRA]),
+            )
+        } else if r.extra.is_empty() {
+            (scene.interaction_range(), 0.0, 0, 0.0, None)
+        } else {
+            return Err(bad(format!(
+                "cell.extra holds {} numbers; expected 0 or {CELL_EXTRA} (or {} from early builds)",
+                r.extra.len(),
+                CELL_EXTRA + 3
+            )));
+        };
     let value = serde_json::json!({
         "lx": r.lx, "h": r.height, "lz": r.lz, "reach": reach,
         "offset": r.offset, "offset_lo": offset_lo, "offset_wraps": wraps,
@@ -100,12 +102,7 @@ fn cell_from_record(
     let cell: Cell = serde_json::from_value(value).map_err(|e| bad(format!("cell: {e}")))?;
     let extra = rest.map(|x| {
         let fl = Matrix3::from_row_slice(&x[..9]);
-        let ledger = EnergyLedger {
-            dissipated: x[9],
-            stiffness_work: x[10],
-            cutoff_loss: x[11],
-        };
-        (fl, ledger)
+        (fl, EnergyLedger::default())
     });
     Ok((cell, extra))
 }

@@ -428,7 +428,8 @@ impl<M: ContactModel> System<M> {
     pub fn step_count(&self) -> u64 {
         self.step
     }
-    /// Forces on the particles at the current state.
+    /// Pair forces on the particles at the current state (`sum over pairs`; the external
+    /// forces are in [`System::external_forces`]).
     pub fn forces(&self) -> &[Vector3<f64>] {
         &self.force
     }

@@ -91,3 +91,57 @@ fn the_rebuild_schedule_does_not_change_a_bit() {
         );
     }
 }
+
+/// A restart from the saved particles, cell, pair states and `Continuation` continues bit for
+/// bit: the whole state for Verlet (ledger included); for Gear the dynamics (particles, pair
+/// states, forces, Gear history), while its energy ledger may differ in the last bits (the
+/// restart re-evaluates the pairs at the corrected positions, the step had evaluated them at
+/// the predicted ones).
+#[test]
+fn a_restart_from_the_continuation_continues_bit_for_bit() {
+    let m = material(1e-2, 1e-2);
+    let full = FullModel::new(m, Modes::ALL).unwrap();
+    for scheme in [ParticleScheme::Verlet, ParticleScheme::Gear] {
+        let mut spec = Fcc::dense(5);
+        spec.cells = [2, 2, 3];
+        let (mut p, mut cell) = spec.build();
+        randomise_velocities(&mut p, 1.0, 10.0, 9);
+        cell.set_rates(1.0, 0.0).unwrap();
+        let num = numerics(scheme, Scheme::Explicit, 0.2 * m.maxwell_time(), 0.1);
+        let mut a = System::new(full, p, cell, CellDrive::fixed(), num).unwrap();
+        a.run(150).unwrap();
+        let mut b = System::with_pairs(
+            full,
+            a.particles.clone(),
+            a.cell().clone(),
+            a.drive,
+            num,
+            a.pairs(),
+            Some(a.continuation()),
+        )
+        .unwrap();
+        a.run(150).unwrap();
+        b.run(150).unwrap();
+        let dynamics = |s: &System<FullModel>| {
+            let c = s.continuation();
+            format!(
+                "{:?}\n{:?}\n{:?}\n{:?}\n{:?}",
+                s.particles,
+                s.cell(),
+                s.pairs(),
+                c.force,
+                c.gear
+            )
+        };
+        assert!(
+            dynamics(&a) == dynamics(&b),
+            "{scheme:?}: the restart changed the dynamics"
+        );
+        if scheme == ParticleScheme::Verlet {
+            assert!(
+                fingerprint(&a) == fingerprint(&b),
+                "Verlet: the restart changed the state"
+            );
+        }
+    }
+}

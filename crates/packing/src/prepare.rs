@@ -8,7 +8,7 @@
 //!    three thresholds of `[prepare]` hold at once: mean kinetic energy per particle,
 //!    `|H_dot|/H` and `|p_yy - P|/P`. A step that fails is retried with half the time step.
 //! 2. **Relaxation** under the scene's real parameters (modes, schemes, `dt`, cell response
-//!    time `t_cell = 0.5 t_i`) for at least [`RELAXATION_MIN_TIME`], and until the three
+//!    time `t_cell = 0.25 t_i`) for at least [`RELAXATION_MIN_TIME`], and until the three
 //!    thresholds hold again: the packing is static under the dynamics it will be sheared with.
 
 use crate::loose::loose_configuration;

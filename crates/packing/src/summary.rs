@@ -27,8 +27,8 @@ pub struct PackingSummary {
     pub load_bearing_pairs: usize,
     /// Coordination number `2 (load-bearing pairs) / N`.
     pub coordination: f64,
-    /// Mean gap of the load-bearing pairs over `h0`.
-    pub mean_gap_over_h0: f64,
+    /// Mean gap of the load-bearing pairs over `h0` (`None` without load-bearing pairs).
+    pub mean_gap_over_h0: Option<f64>,
     /// Residual normal stress `(p_yy - P) / P`, `p_yy = -sigma_yy`.
     pub residual_stress: f64,
     /// Shear stress `sigma_xy / P`.
@@ -76,11 +76,7 @@ pub fn summarize(sim: &Simulation) -> PackingSummary {
         } else {
             0.0
         },
-        mean_gap_over_h0: if bearing > 0 {
-            gap_sum / bearing as f64 / material.h0
-        } else {
-            f64::NAN
-        },
+        mean_gap_over_h0: (bearing > 0).then(|| gap_sum / bearing as f64 / material.h0),
         residual_stress: -o.sigma[(1, 1)] - 1.0,
         shear_stress: o.sigma[(0, 1)],
         kinetic_energy: o.kinetic_energy / n.max(1) as f64,

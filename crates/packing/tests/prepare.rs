@@ -32,11 +32,8 @@ fn a_prepared_packing_holds_p_on_average_and_stays_static() {
         s.packing_fraction
     );
     // Load-bearing gaps near h0 (F_dir ~ F_conf gives h ~ h0).
-    assert!(
-        s.mean_gap_over_h0 > 0.8 && s.mean_gap_over_h0 < 1.3,
-        "mean gap / h0 = {}",
-        s.mean_gap_over_h0
-    );
+    let gap = s.mean_gap_over_h0.expect("load-bearing pairs");
+    assert!(gap > 0.8 && gap < 1.3, "mean gap / h0 = {gap}");
     assert!(s.coordination > 3.0, "coordination {}", s.coordination);
     // Averaged over 1 t_St after preparation, p_yy stays at P within the threshold.
     let sim = &mut p.simulation;

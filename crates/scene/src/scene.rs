@@ -442,6 +442,8 @@ mod demo {
     pub const STOP_STRAIN: f64 = 2.0;
     /// Coarser series than the default: 50 rows per `t_St`, plenty for the two-line fit.
     pub const SAMPLE_EVERY: f64 = 0.02;
+    /// Checkpoint every 2 t_St (a few seconds of wall time), so a killed demo can resume.
+    pub const CHECKPOINT_EVERY: f64 = 2.0;
     /// Initial box shape: twice as high, so the compressed box is about a cube.
     pub const ASPECT: [f64; 3] = [1.0, 2.0, 1.0];
 }
@@ -460,6 +462,7 @@ impl Scene {
         s.protocol.t_max = demo::T_MAX;
         s.protocol.stop_strain = demo::STOP_STRAIN;
         s.protocol.sample_every = demo::SAMPLE_EVERY;
+        s.protocol.checkpoint_every = demo::CHECKPOINT_EVERY;
         s.numerics.set_preset(Preset::Fast);
         s
     }

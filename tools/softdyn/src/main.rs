@@ -5,6 +5,8 @@
 
 mod cmd;
 mod output;
+mod progress;
+mod scene_args;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;
@@ -25,6 +27,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    Run(cmd::run::Args),
+    Scene(cmd::scene::Args),
+    Prepare(cmd::prepare::Args),
+    Shear(cmd::shear::Args),
+    Analyze(cmd::analyze::Args),
     Timescales(cmd::timescales::Args),
     TwoBody(cmd::two_body::Args),
 }
@@ -32,6 +39,11 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Run(args) => cmd::run::run(args),
+        Command::Scene(args) => cmd::scene::run(args),
+        Command::Prepare(args) => cmd::prepare::run(args),
+        Command::Shear(args) => cmd::shear::run(args),
+        Command::Analyze(args) => cmd::analyze::run(args),
         Command::Timescales(args) => cmd::timescales::run(args),
         Command::TwoBody(args) => cmd::two_body::run(args),
     };

@@ -5,7 +5,7 @@
 use crate::output::BoxError;
 use clap::ValueEnum;
 use softdyn_scene::{ContactScheme, Overrides, ParticleScheme, Preset, Scene};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The scene file (`--scene`); without it the subcommand's built-in scene is used.
 #[derive(Debug, Clone, clap::Args)]
@@ -161,11 +161,6 @@ pub fn print_warnings(scene: &Scene) {
     for w in scene.warnings() {
         crate::output::warn(&w);
     }
-}
-
-/// `path` for messages: as given.
-pub fn shown(path: &Path) -> String {
-    path.display().to_string()
 }
 
 /// CLI spelling of [`Preset`].

@@ -1,5 +1,10 @@
 //! One module per subcommand; each parses, calls the library, and formats.
 
+pub mod analyze;
+pub mod prepare;
+pub mod run;
+pub mod scene;
+pub mod shear;
 pub mod timescales;
 pub mod two_body;
 

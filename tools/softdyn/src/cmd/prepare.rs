@@ -73,7 +73,11 @@ pub fn create_parent(path: &Path) -> Result<(), BoxError> {
             .map_err(|e| format!("cannot create the folder '{}': {e}", dir.display()))?;
     }
     if path.is_dir() {
-        return Err(format!("--out '{}' is a folder, expected a file name", path.display()).into());
+        return Err(format!(
+            "--out '{}' is a folder, expected a file name",
+            path.display()
+        )
+        .into());
     }
     Ok(())
 }
@@ -112,11 +116,10 @@ pub fn summary_text(scene: &Scene, prepared: &Prepared, wall: f64, out: &Path) -
         "  coordination Z        {:.3} ({} load-bearing of {} pairs within the cut-off)",
         s.coordination, s.load_bearing_pairs, s.pairs
     );
-    let gap = if s.mean_gap_over_h0.is_finite() {
-        format!("{:.4}", s.mean_gap_over_h0)
-    } else {
-        "- (no load-bearing pair)".to_owned()
-    };
+    let gap = s.mean_gap_over_h0.map_or_else(
+        || "- (no load-bearing pair)".to_owned(),
+        |g| format!("{g:.4}"),
+    );
     let _ = writeln!(t, "  mean gap / h0         {gap} (load-bearing pairs)");
     let _ = writeln!(
         t,

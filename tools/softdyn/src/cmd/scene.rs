@@ -72,10 +72,10 @@ fn check_report(file: &str, scene: &Scene) -> String {
     );
     let _ = writeln!(
         s,
-        "  numerics: preset {}, {:?} particles, {:?} contacts, dt = {} t_M = {} t_St, cutoff {}, skin {}",
+        "  numerics: preset {}, {} particles, {} contacts, dt = {} t_M = {} t_St, cutoff {}, skin {}",
         n.preset.name(),
-        n.particle_scheme,
-        n.contact_scheme,
+        format!("{:?}", n.particle_scheme).to_lowercase(),
+        format!("{:?}", n.contact_scheme).to_lowercase(),
         n.dt_over_tm,
         num(scene.dt()),
         n.cutoff,

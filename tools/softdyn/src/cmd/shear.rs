@@ -137,6 +137,15 @@ pub fn resume(dir: &Path) -> Result<ShearRun, BoxError> {
         return Err(format!("--resume '{}': no such folder", dir.display()).into());
     }
     let record = read_record(dir)?;
+    if record.stop_reason.is_none() && !dir.join(files::CHECKPOINT).exists() {
+        return Err(format!(
+            "'{}' has no checkpoint yet: the run stopped before its first one (at t = {} t_St), \
+             so there is nothing to resume; remove the folder and start the run again",
+            dir.display(),
+            num(record.protocol.checkpoint_every)
+        )
+        .into());
+    }
     if let Some(reason) = record.stop_reason {
         return Err(format!(
             "'{}' holds a finished run ({}, t = {} t_St, strain {}): nothing to resume",
@@ -160,13 +169,8 @@ pub fn read_record(dir: &Path) -> Result<RunRecord, BoxError> {
             path.display()
         )
     })?;
-    serde_json::from_str(&text).map_err(|e| {
-        format!(
-            "{}: not a softdyn run record: {e}",
-            path.display()
-        )
-        .into()
-    })
+    serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a softdyn run record: {e}", path.display()).into())
 }
 
 /// Runs `run` to its end (or `max_steps` steps) with a progress bar; returns why it stopped and

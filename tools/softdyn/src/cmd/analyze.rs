@@ -1,0 +1,464 @@
+//! `softdyn analyze`: the creep time Delta of a run, or a sweep of runs with the fit
+//! `Delta = b t_sep`.
+
+use super::CmdResult;
+use super::shear::read_record;
+use crate::output::{BoxError, num, warn};
+use softdyn_analysis::plot::{
+    OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
+};
+use softdyn_analysis::{
+    Analysis, BFit, DeltaOptions, FitLine, RunParams, Series, State, SweepRow, analyze, fit_b,
+    t_sep_eq5, write_sweep_csv,
+};
+use softdyn_experiment::shear::{RunRecord, files};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// File name of the analysis of a run, in its folder.
+pub const ANALYSIS: &str = "analysis.json";
+/// File name of the gamma(t) figure of a run, in its folder.
+pub const GAMMA_PNG: &str = "gamma.png";
+
+/// Extract the creep time Delta from gamma(t) (the paper's Fig. 2b), for one run or a sweep
+///
+///   softdyn analyze RUN_DIR [--plot]
+///       reads RUN_DIR/series.csv and the ramp time beta from RUN_DIR/run.json, writes
+///       RUN_DIR/analysis.json and, with --plot, RUN_DIR/gamma.png
+///   softdyn analyze --series FILE.csv [--beta 1] [--out analysis.json] [--plot]
+///       any series with the columns t (t_St) and gamma; writes --out if given, and gamma.png
+///       beside it (or beside the series)
+///   softdyn analyze --sweep runs/*/ [--out DIR] [--plot]
+///       one row per run (h0, kappa, tau, beta, seed, state, Delta, t_sep of Eq. (5),
+///       Delta/t_sep) in DIR/sweep.csv, the fit Delta = b t_sep (least squares in log space,
+///       b with its standard error), and with --plot DIR/delta_vs_h0.png (the paper's Fig. 3)
+///       and DIR/gamma_overlay.png. A run without analysis.json (or with one older than its
+///       series) is analysed first.
+///
+/// The rule: rows with t <= 3 beta (the elastic jump and the ramp) are skipped; one straight
+/// line is fitted to the creep phase and one to the flow phase, the breakpoint chosen by least
+/// squares over all candidates; Delta is their intersection, measured from t = 0. A run whose
+/// strain saturates below 100 % is "arrested", one that one line fits as well as two is
+/// "no-creep"; neither has a Delta. Quality good/poor with the reasons (docs/parts/analysis.md).
+///
+/// Units: t and Delta in t_St = 3 pi eta / P, h0 and h_sep in d, tau in P.
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    /// The run folder (several with --sweep).
+    #[arg(value_name = "RUN_DIR")]
+    pub runs: Vec<PathBuf>,
+    /// Analyse this series file instead of a run folder.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["runs", "sweep"])]
+    pub series: Option<PathBuf>,
+    /// Gather the run folders into sweep.csv and fit Delta = b t_sep.
+    #[arg(long)]
+    pub sweep: bool,
+    /// Ramp time beta of the applied stress, in t_St (default: the run's, from run.json; 1 for
+    /// --series).
+    #[arg(
+        long,
+        value_name = "T_ST",
+        allow_hyphen_values = true,
+        conflicts_with = "sweep"
+    )]
+    pub beta: Option<f64>,
+    /// Where to write: analysis.json for one run or series, the folder of sweep.csv and the
+    /// figures for --sweep (default: the current folder).
+    #[arg(long, value_name = "PATH")]
+    pub out: Option<PathBuf>,
+    /// Draw gamma.png (one run) or delta_vs_h0.png and gamma_overlay.png (--sweep).
+    #[arg(long)]
+    pub plot: bool,
+    /// Separation gap h_sep of Eq. (5), in d, for t_sep.
+    #[arg(
+        long,
+        value_name = "D",
+        default_value_t = 0.2,
+        allow_hyphen_values = true
+    )]
+    pub h_sep: f64,
+}
+
+/// Runs `softdyn analyze`.
+pub fn run(args: &Args) -> CmdResult {
+    if !(args.h_sep.is_finite() && args.h_sep > 0.0) {
+        return Err(format!("--h-sep must be a positive length in d, got {}", args.h_sep).into());
+    }
+    if let Some(path) = &args.series {
+        let beta = args.beta.unwrap_or(1.0);
+        let series = Series::from_path(path)?;
+        let analysis = analyze(&series, &DeltaOptions::with_beta(beta))?;
+        let mut written = Vec::new();
+        if let Some(out) = &args.out {
+            analysis.write_json(out)?;
+            written.push(out.clone());
+        }
+        if args.plot {
+            let dir = args
+                .out
+                .as_deref()
+                .unwrap_or(path)
+                .parent()
+                .unwrap_or(Path::new(""));
+            let png = dir.join(GAMMA_PNG);
+            gamma_figure(&series, &analysis, &png, &PlotOptions::default())?;
+            written.push(png);
+        }
+        return Ok(report(&series, &analysis, None, args.h_sep, &written));
+    }
+    if args.runs.is_empty() {
+        return Err("give a run folder, --series FILE, or --sweep RUN_DIR...".into());
+    }
+    if args.sweep {
+        let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
+        return sweep(&args.runs, &out, args.plot, args.h_sep);
+    }
+    if args.runs.len() > 1 {
+        return Err(format!(
+            "{} run folders given: analyse one at a time, or add --sweep",
+            args.runs.len()
+        )
+        .into());
+    }
+    let dir = &args.runs[0];
+    let out = args.out.clone().unwrap_or_else(|| dir.join(ANALYSIS));
+    let done = analyze_run(dir, args.beta, &out, args.plot)?;
+    Ok(report(
+        &done.series,
+        &done.analysis,
+        done.record.as_ref(),
+        args.h_sep,
+        &done.written,
+    ))
+}
+
+/// A run folder's analysis and what was written.
+pub struct RunAnalysis {
+    /// The run's series.
+    pub series: Series,
+    /// Its analysis.
+    pub analysis: Analysis,
+    /// Its run.json (absent only when `--beta` was given for a folder without one).
+    pub record: Option<RunRecord>,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// Analyses the run in `dir` (beta from its run.json unless `beta` is given), writes the
+/// analysis to `out` and, with `plot`, gamma.png beside it.
+pub fn analyze_run(
+    dir: &Path,
+    beta: Option<f64>,
+    out: &Path,
+    plot: bool,
+) -> Result<RunAnalysis, BoxError> {
+    if !dir.is_dir() {
+        return Err(format!("run folder '{}' does not exist", dir.display()).into());
+    }
+    let record = match (read_record(dir), beta) {
+        (Ok(r), _) => Some(r),
+        (Err(_), Some(_)) => None,
+        (Err(e), None) => {
+            return Err(format!("{e} (give --beta to analyse its series.csv anyway)").into());
+        }
+    };
+    let beta = beta.unwrap_or_else(|| record.as_ref().map_or(1.0, |r| r.protocol.beta));
+    let series = Series::from_path(&dir.join(files::SERIES))?;
+    let analysis = analyze(&series, &DeltaOptions::with_beta(beta))?;
+    analysis.write_json(out)?;
+    let mut written = vec![out.to_path_buf()];
+    if plot {
+        let png = out.parent().unwrap_or(Path::new("")).join(GAMMA_PNG);
+        gamma_figure(&series, &analysis, &png, &PlotOptions::default())?;
+        written.push(png);
+    }
+    Ok(RunAnalysis {
+        series,
+        analysis,
+        record,
+        written,
+    })
+}
+
+fn line_text(l: &FitLine) -> String {
+    let sign = if l.intercept < 0.0 { '-' } else { '+' };
+    format!(
+        "gamma = {} t {sign} {}   (t = {} .. {} t_St, {} rows, rms {})",
+        num(l.slope),
+        num(l.intercept.abs()),
+        num(l.t_start),
+        num(l.t_end),
+        l.points,
+        num(l.rms)
+    )
+}
+
+/// The report of one analysis: state, Delta, both lines, quality, t_sep when the run's scene is
+/// known, and the files written.
+pub fn report(
+    series: &Series,
+    a: &Analysis,
+    record: Option<&RunRecord>,
+    h_sep: f64,
+    written: &[PathBuf],
+) -> String {
+    let mut s = String::new();
+    let w = &a.window;
+    let _ = writeln!(
+        s,
+        "{}: {} rows, t = {} .. {} t_St; analysed t = {} .. {} ({} rows; elastic jump and ramp skipped: t <= {} = {} beta)",
+        series.source,
+        w.rows_total,
+        num(series.t.first().copied().unwrap_or(f64::NAN)),
+        num(series.t.last().copied().unwrap_or(f64::NAN)),
+        num(w.t_start),
+        num(w.t_end),
+        w.rows,
+        num(w.t_skip),
+        a.options.skip_ramp
+    );
+    let state_note = match a.state {
+        State::Flowing => String::new(),
+        State::Arrested => format!(
+            " (the strain saturates at {} < {}: no flow phase, no Delta)",
+            num(a.final_strain),
+            a.options.arrest_max_strain
+        ),
+        State::NoCreep => {
+            " (one line fits as well as two: no creep phase to measure, no Delta)".to_owned()
+        }
+    };
+    let _ = writeln!(s, "state        {}{state_note}", a.state);
+    if let Some(d) = a.delta {
+        let q = a.quality.map_or("-", |q| match q {
+            softdyn_analysis::Quality::Good => "good",
+            softdyn_analysis::Quality::Poor => "poor",
+        });
+        let _ = writeln!(s, "Delta        {} t_St (quality {q})", num(d));
+    }
+    if let Some(l) = &a.creep_line {
+        let _ = writeln!(s, "creep line   {}", line_text(l));
+    }
+    if let Some(l) = &a.flow_line {
+        let label = if a.state == State::NoCreep {
+            "single line "
+        } else {
+            "flow line   "
+        };
+        let _ = writeln!(s, "{label} {}", line_text(l));
+    }
+    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
+    let _ = writeln!(
+        s,
+        "fit          slope ratio {}, F = {}, rms {}; early rate {} / t_St, late rate {} / t_St, final strain {}",
+        opt(a.slope_ratio),
+        opt(a.f_statistic),
+        opt(a.total_rms),
+        num(a.early_rate),
+        num(a.late_rate),
+        num(a.final_strain)
+    );
+    if let Some(r) = record {
+        let m = &r.scene.material;
+        match t_sep_eq5(m.h0, m.kappa, h_sep) {
+            Ok(t_sep) => {
+                let ratio = a.delta.map_or(String::new(), |d| {
+                    format!(": Delta / t_sep = {}", num(d / t_sep))
+                });
+                let _ = writeln!(
+                    s,
+                    "t_sep        {} t_St by Eq. (5) (h0 = {}, kappa = {}, h_sep = {h_sep}){ratio}",
+                    num(t_sep),
+                    m.h0,
+                    m.kappa
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(s, "t_sep        - ({e})");
+            }
+        }
+    }
+    for reason in &a.reasons {
+        let _ = writeln!(s, "  - {reason}");
+    }
+    if !written.is_empty() {
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        let _ = writeln!(s, "written: {}", names.join(", "));
+    }
+    s
+}
+
+/// The name of a run folder in sweep.csv: the path as given, without a trailing separator.
+fn run_name(dir: &Path) -> String {
+    let s = dir.display().to_string();
+    let trimmed = s.trim_end_matches('/');
+    if trimmed.is_empty() {
+        s
+    } else {
+        trimmed.to_owned()
+    }
+}
+
+/// One run of a sweep: its row, and its series for the overlay.
+fn sweep_run(dir: &Path, h_sep: f64) -> Result<(SweepRow, Series), BoxError> {
+    let record = read_record(dir)?;
+    let series = Series::from_path(&dir.join(files::SERIES))?;
+    let path = dir.join(ANALYSIS);
+    // An analysis is reused only when it is of the series as it is now.
+    let cached = Analysis::read_json(&path)
+        .ok()
+        .filter(|a| a.window.rows_total == series.len());
+    let analysis = match cached {
+        Some(a) => a,
+        None => {
+            let a = analyze(&series, &DeltaOptions::with_beta(record.protocol.beta))?;
+            a.write_json(&path)?;
+            a
+        }
+    };
+    let m = &record.scene.material;
+    let params = RunParams {
+        h0: m.h0,
+        kappa: m.kappa,
+        tau: record.protocol.tau,
+        beta: record.protocol.beta,
+        seed: record.scene.system.seed,
+    };
+    let t_sep = t_sep_eq5(m.h0, m.kappa, h_sep)?;
+    if record.stop_reason.is_none() {
+        warn(&format!(
+            "{}: the run has not finished (no stop reason in run.json); analysed as it is",
+            dir.display()
+        ));
+    }
+    let row = SweepRow::from_analysis(&run_name(dir), params, &analysis, t_sep)?;
+    Ok((row, series))
+}
+
+fn b_text(fit: &BFit) -> String {
+    let mut s = match (fit.b_se, fit.b_interval) {
+        (Some(se), Some((lo, hi))) => format!(
+            "b = {} ± {} (one sigma [{}, {}]; spread of ln(Delta/t_sep) {})",
+            num(fit.b),
+            num(se),
+            num(lo),
+            num(hi),
+            fit.ln_ratio_sd.map_or("-".to_owned(), num)
+        ),
+        _ => format!("b = {} (a single run: no uncertainty)", num(fit.b)),
+    };
+    let _ = write!(
+        s,
+        ", n = {} flowing runs ({} poor), {} not used (arrested or no-creep); Delta/t_sep in [{}, {}]; the paper: b ~ 3",
+        fit.runs,
+        fit.poor,
+        fit.excluded,
+        num(fit.ratio_min),
+        num(fit.ratio_max)
+    );
+    s
+}
+
+/// `softdyn analyze --sweep`.
+fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64) -> CmdResult {
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("cannot create the folder '{}': {e}", out.display()))?;
+    let mut rows = Vec::new();
+    let mut curves = Vec::new();
+    let mut skipped = 0usize;
+    for dir in dirs {
+        match sweep_run(dir, h_sep) {
+            Ok((row, series)) => {
+                rows.push(row);
+                curves.push(series);
+            }
+            Err(e) => {
+                warn(&format!("skipping {}: {e}", dir.display()));
+                skipped += 1;
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Err(format!("none of the {} run folders could be analysed", dirs.len()).into());
+    }
+    let csv = out.join("sweep.csv");
+    write_sweep_csv(&csv, &rows)?;
+    let mut written = vec![csv];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<32} {:>9} {:>9} {:>6} {:>5} {:>6} {:>9} {:>10} {:>9} {:>9}",
+        "run", "h0", "kappa", "tau", "beta", "seed", "state", "Delta", "t_sep", "Delta/t"
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
+    for r in &rows {
+        let _ = writeln!(
+            s,
+            "{:<32} {:>9} {:>9} {:>6} {:>5} {:>6} {:>9} {:>10} {:>9} {:>9}",
+            r.run,
+            num(r.h0),
+            num(r.kappa),
+            num(r.tau),
+            num(r.beta),
+            r.seed,
+            r.state.as_str(),
+            opt(r.delta),
+            num(r.t_sep_eq5),
+            opt(r.ratio)
+        );
+    }
+    if skipped > 0 {
+        let _ = writeln!(s, "{skipped} run folder(s) skipped (see the warnings)");
+    }
+    let fit = fit_b(&rows);
+    match &fit {
+        Ok(f) => {
+            let _ = writeln!(s, "fit Delta = b t_sep (h_sep = {h_sep} d): {}", b_text(f));
+        }
+        Err(e) => {
+            let _ = writeln!(s, "fit Delta = b t_sep: not fitted ({e})");
+        }
+    }
+    if plot {
+        let kappa = rows[0].kappa;
+        if rows.iter().any(|r| r.kappa != kappa) {
+            warn(&format!(
+                "the runs have several kappa: the t_sep curves of delta_vs_h0.png use kappa = {kappa}"
+            ));
+        }
+        if fit.is_ok() {
+            let png = out.join("delta_vs_h0.png");
+            delta_vs_h0_figure(
+                &rows,
+                fit.as_ref().ok(),
+                &|h0| t_sep_eq5(h0, kappa, h_sep).ok(),
+                &png,
+                &PlotOptions::default(),
+            )?;
+            written.push(png);
+        } else {
+            let _ = writeln!(s, "delta_vs_h0.png not drawn: no flowing run");
+        }
+        let labels: Vec<String> = rows
+            .iter()
+            .map(|r| format!("{} ({})", r.run, r.state.as_str()))
+            .collect();
+        let overlay: Vec<OverlayCurve<'_>> = rows
+            .iter()
+            .zip(&curves)
+            .zip(&labels)
+            .map(|((r, series), label)| OverlayCurve {
+                label,
+                series,
+                state: Some(r.state),
+            })
+            .collect();
+        let png = out.join("gamma_overlay.png");
+        gamma_overlay_figure(&overlay, &png, &PlotOptions::default())?;
+        written.push(png);
+    }
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    let _ = writeln!(s, "written: {}", names.join(", "));
+    Ok(s)
+}

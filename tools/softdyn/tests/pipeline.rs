@@ -1,0 +1,714 @@
+//! The pipeline through the `softdyn` binary, each step a separate process: `scene`, `prepare`,
+//! `shear` (with kill and resume), `analyze` (one run, a series, a sweep) and `run`; and the
+//! errors of bad inputs (a clear `error: ...` line, a non-zero exit status, no panic).
+//!
+//! The tiny scene is the demo scene (`softdyn scene --demo`, box twice as high as wide so the
+//! compressed box stays thicker than two interaction ranges) with `--n 80 --h0 0.1`: large
+//! steric gaps relax fast. One packing is prepared once and shared by the tests of this file.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+/// Shear flags of the short runs: the ramp over beta = 0.2 t_St, 1.5 t_St in all (about 14000
+/// steps at dt = t_M = 1.06e-4 t_St), a checkpoint every 0.5 t_St.
+const SHORT_RUN: [&str; 8] = [
+    "--beta",
+    "0.2",
+    "--t-max",
+    "1.5",
+    "--sample-every",
+    "0.01",
+    "--checkpoint-every",
+    "0.5",
+];
+
+/// A fresh, empty folder for one test.
+fn workdir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("softdyn-cli-pipeline")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create the test folder");
+    dir
+}
+
+/// Runs `softdyn ARGS` in `dir`.
+fn softdyn(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_softdyn"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run the softdyn binary")
+}
+
+/// Stdout of a successful run (the test fails with stdout and stderr otherwise).
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = softdyn(dir, args);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "softdyn {args:?} failed ({})\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status
+    );
+    stdout
+}
+
+/// Stderr of a failed run, which must be a clear error: exit status 1, an `error: ` line,
+/// no panic, nothing on stdout.
+fn fails(dir: &Path, args: &[&str]) -> String {
+    let out = softdyn(dir, args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "softdyn {args:?} should fail with status 1\nstderr:\n{stderr}"
+    );
+    assert!(
+        stderr.starts_with("error: "),
+        "softdyn {args:?}: stderr should start with `error: `:\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "softdyn {args:?} panicked:\n{stderr}"
+    );
+    assert!(out.stdout.is_empty(), "softdyn {args:?} printed on stdout");
+    stderr
+}
+
+fn read_json(path: &Path) -> Value {
+    let text =
+        std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("parse {}: {e}", path.display()))
+}
+
+/// The shared tiny scene file and packing, made once through `scene --demo` and `prepare`.
+fn packing() -> &'static (PathBuf, PathBuf, String) {
+    static PACKING: OnceLock<(PathBuf, PathBuf, String)> = OnceLock::new();
+    PACKING.get_or_init(|| {
+        let dir = workdir("shared");
+        let scene = ok(&dir, &["scene", "--demo"]);
+        std::fs::write(dir.join("tiny.toml"), scene).expect("write the scene");
+        let summary = ok(
+            &dir,
+            &[
+                "prepare",
+                "--scene",
+                "tiny.toml",
+                "--n",
+                "80",
+                "--h0",
+                "0.1",
+                "--out",
+                "packing.json",
+            ],
+        );
+        (dir.join("tiny.toml"), dir.join("packing.json"), summary)
+    })
+}
+
+/// The value after `label` in `text`, up to the next white space, as a number.
+fn number_after(text: &str, label: &str) -> f64 {
+    let at = text
+        .find(label)
+        .unwrap_or_else(|| panic!("`{label}` not in:\n{text}"));
+    let rest = text[at + label.len()..].trim_start();
+    let word: String = rest
+        .chars()
+        .take_while(|c| !c.is_whitespace() && *c != ',' && *c != ')')
+        .collect();
+    word.parse()
+        .unwrap_or_else(|_| panic!("`{word}` after `{label}` is not a number"))
+}
+
+/// The rows of a series.csv as (header, rows of numbers).
+fn series_rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).expect("read series.csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("a header line")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().expect("a number in series.csv"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn prepare_writes_a_packing_file_and_a_summary() {
+    let (_, packing, summary) = packing();
+    for key in [
+        "N = 80",
+        "packing fraction",
+        "coordination Z",
+        "mean gap / h0",
+        "residual stress",
+        "simulated time",
+        "wall time",
+    ] {
+        assert!(summary.contains(key), "`{key}` missing in:\n{summary}");
+    }
+    let residual = number_after(summary, "(p_yy - P)/P =");
+    assert!(residual.abs() < 1e-2, "residual stress {residual}");
+    let phi = number_after(summary, "packing fraction");
+    assert!(phi > 0.3 && phi < 0.74, "packing fraction {phi}");
+    let p = read_json(packing);
+    assert_eq!(p["format"], "softdyn-state");
+    assert_eq!(p["kind"], "packing");
+    assert_eq!(p["scene"]["system"]["n"], 80);
+    assert_eq!(p["scene"]["material"]["h0"], 0.1);
+    assert_eq!(p["scene"]["numerics"]["preset"], "fast");
+    assert_eq!(p["time"], 0.0);
+    assert_eq!(p["particles"].as_array().map(Vec::len), Some(80));
+    assert!(p["pairs"].as_array().is_some_and(|a| !a.is_empty()));
+}
+
+#[test]
+fn pipeline_prepare_shear_analyze_as_separate_processes() {
+    let (_, packing, _) = packing();
+    let dir = workdir("pipeline");
+    let packing = packing.to_str().expect("utf-8 path");
+    let mut args = vec!["shear", "--packing", packing, "--tau", "0.5"];
+    args.extend(SHORT_RUN);
+    args.extend(["--vtk-every", "0.5", "--out", "run/"]);
+    let report = ok(&dir, &args);
+    assert!(report.contains("stopped: time-limit"), "{report}");
+    let run = dir.join("run");
+
+    // series.csv: the issue's columns, a row every 0.01 t_St from 0 to 1.5, tau(t) of the ramp.
+    let (header, rows) = series_rows(&run.join("series.csv"));
+    for col in [
+        "t",
+        "gamma",
+        "gamma_dot",
+        "height",
+        "tau_applied",
+        "sigma_xy",
+        "p_yy",
+        "pairs",
+        "kinetic_energy",
+    ] {
+        assert!(header.iter().any(|h| h == col), "column {col} missing");
+    }
+    let col = |name: &str| header.iter().position(|h| h == name).expect("column");
+    let (it, ig, itau, ip) = (col("t"), col("gamma"), col("tau_applied"), col("p_yy"));
+    assert_eq!(rows.len(), 151, "rows at t = 0, 0.01, ..., 1.5");
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), header.len());
+        let t = r[it];
+        assert!((t - k as f64 * 0.01).abs() < 2e-4, "row {k} at t = {t}");
+        let tau = 0.5 * (1.0 - (-t / 0.2).exp());
+        assert!((r[itau] - tau).abs() < 1e-12, "tau_applied at t = {t}");
+    }
+    assert!(
+        rows.windows(2).all(|w| w[1][ig] >= w[0][ig] - 1e-3),
+        "gamma grows under a positive shear stress"
+    );
+    assert!(rows.last().is_some_and(|r| r[ig] > 0.0));
+    // The cell holds the normal stress at P = 1 after the ramp (t > 5 beta = 1).
+    let late: Vec<f64> = rows.iter().filter(|r| r[it] > 1.0).map(|r| r[ip]).collect();
+    let p_mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!((p_mean - 1.0).abs() < 0.1, "mean p_yy {p_mean}");
+
+    // run.json and final.json.
+    let record = read_json(&run.join("run.json"));
+    for key in [
+        "softdyn_version",
+        "scene",
+        "protocol",
+        "packing",
+        "stop_reason",
+        "time",
+        "strain",
+        "steps",
+        "wall_seconds",
+        "rows",
+    ] {
+        assert!(record.get(key).is_some(), "run.json lacks {key}");
+    }
+    assert_eq!(record["stop_reason"], "time-limit");
+    assert_eq!(record["protocol"]["tau"], 0.5);
+    assert_eq!(record["protocol"]["beta"], 0.2);
+    assert_eq!(record["protocol"]["vtk_every"], 0.5);
+    assert_eq!(record["rows"], 151);
+    assert_eq!(record["scene"]["material"]["h0"], 0.1);
+    let fin = read_json(&run.join("final.json"));
+    assert_eq!(fin["kind"], "final");
+    assert_eq!(fin["particles"].as_array().map(Vec::len), Some(80));
+    assert_eq!(fin["step"], record["steps"]);
+    let vtk: Vec<PathBuf> = std::fs::read_dir(run.join("vtk"))
+        .expect("vtk folder")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    assert!(
+        vtk.len() >= 4,
+        "{} vtk snapshots for t = 0 .. 2 every 0.5",
+        vtk.len()
+    );
+    let first = std::fs::read_to_string(run.join("vtk/state_000000.vtk")).expect("vtk file");
+    for key in [
+        "POINTS 80 double",
+        "SCALARS radius",
+        "VECTORS velocity",
+        "VECTORS spin",
+    ] {
+        assert!(first.contains(key), "vtk lacks {key}");
+    }
+
+    // analyze RUN_DIR --plot.
+    let text = ok(&dir, &["analyze", "run/", "--plot"]);
+    assert!(text.contains("state "), "{text}");
+    let a = read_json(&run.join("analysis.json"));
+    for key in [
+        "state",
+        "delta",
+        "creep_line",
+        "flow_line",
+        "quality",
+        "window",
+        "reasons",
+    ] {
+        assert!(a.get(key).is_some(), "analysis.json lacks {key}");
+    }
+    let state = a["state"].as_str().expect("a state");
+    assert!(
+        ["flowing", "arrested", "no-creep"].contains(&state),
+        "{state}"
+    );
+    assert_eq!(a["delta"].is_number(), state == "flowing");
+    assert_eq!(a["options"]["beta"], 0.2, "beta comes from run.json");
+    let png = std::fs::read(run.join("gamma.png")).expect("gamma.png");
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "gamma.png is a PNG");
+
+    // analyze --series gives the same answer for the same beta.
+    ok(
+        &dir,
+        &[
+            "analyze",
+            "--series",
+            "run/series.csv",
+            "--beta",
+            "0.2",
+            "--out",
+            "series-analysis.json",
+        ],
+    );
+    let b = read_json(&dir.join("series-analysis.json"));
+    assert_eq!(a["state"], b["state"]);
+    assert_eq!(a["delta"], b["delta"]);
+    assert_eq!(a["single_line"], b["single_line"]);
+
+    // The final state has the packing's format: it can be sheared again.
+    ok(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            "run/final.json",
+            "--t-max",
+            "0.1",
+            "--out",
+            "again/",
+        ],
+    );
+    assert!(dir.join("again/final.json").is_file());
+
+    // A sweep of one analysable run (the 0.1 t_St one is too short and is skipped).
+    let text = ok(
+        &dir,
+        &[
+            "analyze", "--sweep", "run/", "again/", "--out", "sweep", "--plot",
+        ],
+    );
+    assert!(text.contains("1 run folder(s) skipped"), "{text}");
+    let csv = std::fs::read_to_string(dir.join("sweep/sweep.csv")).expect("sweep.csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("run,h0,kappa,tau,beta,seed,state,delta,t_sep_eq5,ratio,quality")
+    );
+    let row: Vec<&str> = lines.next().expect("one row").split(',').collect();
+    assert_eq!(
+        &row[..7],
+        &["run", "0.1", "0.001", "0.5", "0.2", "1", state]
+    );
+    // Eq. (5), Poiseuille branch (h0 = 0.1 > kappa^(2/3) = 0.01): t_sep = ln(0.2/0.1)/2.
+    let t_sep: f64 = row[8].parse().expect("t_sep");
+    assert!((t_sep - 0.5 * 2f64.ln()).abs() < 1e-12, "t_sep {t_sep}");
+    assert!(lines.next().is_none());
+    assert!(dir.join("sweep/gamma_overlay.png").is_file());
+}
+
+/// Writes a fake run folder: a synthetic creep-then-flow series with the creep time `delta`
+/// (ramp time `scene.protocol.beta`) and a run.json whose scene has steric length `h0`.
+fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, seed: u64) {
+    use softdyn_analysis::synthetic::CreepFlowCurve;
+    use softdyn_experiment::shear::{RunRecord, ShearProtocol, StopReason};
+    std::fs::create_dir_all(dir).expect("run folder");
+    let curve = CreepFlowCurve {
+        beta: scene.protocol.beta,
+        elastic_jump: 0.01,
+        creep_rate: 2e-3,
+        flow_rate: 4e-2,
+        delta,
+        knee: 0.0,
+        noise: 1e-4,
+        seed,
+        dt: 0.02,
+        t_max: 3.0 * delta,
+    };
+    let series = curve.series().expect("synthetic series");
+    let mut csv = String::from("t,gamma\n");
+    for (t, g) in series.t.iter().zip(&series.gamma) {
+        csv.push_str(&format!("{t},{g}\n"));
+    }
+    std::fs::write(dir.join("series.csv"), csv).expect("series.csv");
+    let mut scene = scene.clone();
+    scene.material.h0 = h0;
+    scene.system.seed = seed;
+    let record = RunRecord {
+        softdyn_version: "test".to_owned(),
+        protocol: ShearProtocol::from_scene(&scene),
+        scene,
+        packing: "synthetic".to_owned(),
+        stop_reason: Some(StopReason::TimeLimit),
+        time: 3.0 * delta,
+        strain: 1.0,
+        steps: 1,
+        wall_seconds: 0.0,
+        rows: series.len() as u64,
+    };
+    let json = serde_json::to_string_pretty(&record).expect("run.json");
+    std::fs::write(dir.join("run.json"), json).expect("run.json");
+}
+
+#[test]
+fn sweep_fits_b_of_runs_with_known_creep_times() {
+    let dir = workdir("sweep");
+    let mut scene = softdyn_scene::Scene::default();
+    // A short ramp, so that even the shortest creep phase (h0 = 5e-2) lies after it.
+    scene.protocol.beta = 0.2;
+    let kappa = scene.material.kappa;
+    // Creep times b t_sep(h0) with b = 3 on both sides of the Hertz crossover h0 = 1e-2.
+    let b_true = 3.0;
+    let mut args = vec!["analyze".to_owned(), "--sweep".to_owned()];
+    for (k, h0) in [2e-3, 5e-3, 2e-2, 5e-2].into_iter().enumerate() {
+        let t_sep = softdyn_analysis::t_sep_eq5(h0, kappa, 0.2).expect("t_sep");
+        let name = format!("runs/h0-{h0}");
+        synthetic_run(&dir.join(&name), &scene, h0, b_true * t_sep, k as u64 + 1);
+        args.push(name);
+    }
+    args.extend(["--out", "out", "--plot"].map(str::to_owned));
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let text = ok(&dir, &argv);
+    let b = number_after(&text, "b =");
+    assert!((b - b_true).abs() < 0.02 * b_true, "b = {b}:\n{text}");
+    assert!(text.contains("n = 4 flowing runs"), "{text}");
+    let rows = softdyn_analysis::read_sweep_csv(&dir.join("out/sweep.csv")).expect("sweep.csv");
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let ratio = r.ratio.expect("a flowing run has Delta/t_sep");
+        assert!((ratio - b_true).abs() < 0.02 * b_true, "{}: {ratio}", r.run);
+    }
+    // Each run got its analysis.json on the way.
+    assert!(dir.join("runs/h0-0.002/analysis.json").is_file());
+    for png in ["out/delta_vs_h0.png", "out/gamma_overlay.png"] {
+        let bytes = std::fs::read(dir.join(png)).expect(png);
+        assert!(bytes.starts_with(b"\x89PNG"), "{png}");
+    }
+}
+
+/// Asserts that a resumed run wrote the same bytes as the uninterrupted one: series.csv and
+/// final.json.
+fn assert_same_run(a: &Path, b: &Path) {
+    let (sa, sb) = (
+        std::fs::read(a.join("series.csv")).expect("series"),
+        std::fs::read(b.join("series.csv")).expect("series"),
+    );
+    assert!(
+        sa == sb,
+        "{}/series.csv and {}/series.csv differ",
+        a.display(),
+        b.display()
+    );
+    let (fa, fb) = (
+        std::fs::read(a.join("final.json")).expect("final"),
+        std::fs::read(b.join("final.json")).expect("final"),
+    );
+    assert!(
+        fa == fb,
+        "{}/final.json and {}/final.json differ",
+        a.display(),
+        b.display()
+    );
+}
+
+#[test]
+fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
+    let (_, packing, _) = packing();
+    let dir = workdir("resume");
+    let packing = packing.to_str().expect("utf-8 path");
+    let shear = |out: &str, extra: &[&str]| {
+        let mut args = vec!["shear", "--packing", packing, "--tau", "0.5"];
+        args.extend(SHORT_RUN);
+        args.extend(["--out", out]);
+        args.extend(extra);
+        ok(&dir, &args)
+    };
+    shear("whole/", &[]);
+    // Interrupted once, between the first and second checkpoints (t ~ 0.74 t_St).
+    let text = shear("once/", &["--max-steps", "7000"]);
+    assert!(text.contains("stopped: step-limit"), "{text}");
+    assert!(!dir.join("once/final.json").exists());
+    ok(&dir, &["shear", "--resume", "once/"]);
+    // Interrupted twice: at ~0.64 t_St, then ~0.95 t_St after the checkpoint at 0.5 (so past
+    // the one at 1.0), then finished.
+    shear("twice/", &["--max-steps", "6000"]);
+    ok(
+        &dir,
+        &["shear", "--resume", "twice/", "--max-steps", "9000"],
+    );
+    assert!(!dir.join("twice/final.json").exists());
+    ok(&dir, &["shear", "--resume", "twice/"]);
+    let whole = dir.join("whole");
+    assert_same_run(&whole, &dir.join("once"));
+    assert_same_run(&whole, &dir.join("twice"));
+    let (a, b) = (
+        read_json(&whole.join("run.json")),
+        read_json(&dir.join("twice/run.json")),
+    );
+    for key in ["steps", "rows", "time", "strain", "stop_reason"] {
+        assert_eq!(a[key], b[key], "run.json {key}");
+    }
+    // A finished run has nothing to resume; a run stopped before its first checkpoint neither.
+    let err = fails(&dir, &["shear", "--resume", "whole/"]);
+    assert!(err.contains("nothing to resume"), "{err}");
+    shear("early/", &["--max-steps", "100"]);
+    let err = fails(&dir, &["shear", "--resume", "early/"]);
+    assert!(err.contains("no checkpoint yet"), "{err}");
+}
+
+#[test]
+fn bad_inputs_give_clear_errors() {
+    let (scene, packing, _) = packing();
+    let dir = workdir("errors");
+    let text = std::fs::read_to_string(packing).expect("packing");
+
+    // A truncated packing, and one edited to hold a negative radius.
+    std::fs::write(dir.join("cut.json"), &text[..text.len() / 2]).expect("write");
+    let err = fails(&dir, &["shear", "--packing", "cut.json", "--out", "r/"]);
+    assert!(
+        err.contains("cut.json") && err.contains("truncated"),
+        "{err}"
+    );
+    assert!(!dir.join("r").exists(), "no run folder for a bad packing");
+    let at = text.find("\"radius\":").expect("a radius") + "\"radius\":".len();
+    let edited = format!("{}-{}", &text[..at], &text[at..]);
+    std::fs::write(dir.join("edited.json"), edited).expect("write");
+    let err = fails(&dir, &["shear", "--packing", "edited.json", "--out", "r/"]);
+    assert!(
+        err.contains("edited.json") && err.contains("radius"),
+        "{err}"
+    );
+    let err = fails(&dir, &["shear", "--packing", "missing.json", "--out", "r/"]);
+    assert!(err.contains("missing.json"), "{err}");
+
+    // NaN and out-of-range overrides name their option.
+    let err = fails(&dir, &["prepare", "--h0", "nan", "--out", "p.json"]);
+    assert!(err.contains("--h0") && err.contains("NaN"), "{err}");
+    let err = fails(&dir, &["prepare", "--kappa", "-1", "--out", "p.json"]);
+    assert!(err.contains("--kappa"), "{err}");
+    let packing = packing.to_str().expect("utf-8 path");
+    let err = fails(
+        &dir,
+        &["shear", "--packing", packing, "--tau", "NaN", "--out", "r/"],
+    );
+    assert!(err.contains("--tau"), "{err}");
+    let err = fails(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            packing,
+            "--vtk-every",
+            "0",
+            "--out",
+            "r/",
+        ],
+    );
+    assert!(err.contains("--vtk-every"), "{err}");
+    assert!(!dir.join("p.json").exists() && !dir.join("r").exists());
+
+    // Bad scene files name file, line, column and key.
+    std::fs::write(dir.join("bad.toml"), "[material]\nh0 = -1\n").expect("write");
+    let err = fails(&dir, &["scene", "--check", "bad.toml"]);
+    assert!(err.contains("bad.toml:2:6: material.h0"), "{err}");
+    let err = fails(&dir, &["prepare", "--scene", "bad.toml", "--out", "p.json"]);
+    assert!(err.contains("bad.toml:2:6"), "{err}");
+    let check = ok(&dir, &["scene", "--check", scene.to_str().expect("utf-8")]);
+    assert!(check.contains("valid scene"), "{check}");
+
+    // Missing run folders and files.
+    let err = fails(&dir, &["analyze", "no-such-run/"]);
+    assert!(err.contains("no-such-run"), "{err}");
+    let err = fails(&dir, &["shear", "--resume", "no-such-run/"]);
+    assert!(err.contains("no-such-run"), "{err}");
+    std::fs::create_dir_all(dir.join("empty")).expect("mkdir");
+    let err = fails(&dir, &["shear", "--resume", "empty"]);
+    assert!(err.contains("run.json"), "{err}");
+    let err = fails(&dir, &["analyze", "--series", "none.csv"]);
+    assert!(err.contains("none.csv"), "{err}");
+
+    // Series with a NaN row, a cut last line, or too few rows.
+    std::fs::write(dir.join("nan.csv"), "t,gamma\n0,0\n0.1,NaN\n0.2,0.1\n").expect("write");
+    let err = fails(&dir, &["analyze", "--series", "nan.csv"]);
+    assert!(err.contains("nan.csv:3"), "{err}");
+    std::fs::write(dir.join("cut.csv"), "t,gamma\n0,0\n0.1").expect("write");
+    let err = fails(&dir, &["analyze", "--series", "cut.csv"]);
+    assert!(err.contains("truncated"), "{err}");
+    std::fs::write(dir.join("short.csv"), "t,gamma\n0,0\n1,0.1\n2,0.2\n").expect("write");
+    let err = fails(&dir, &["analyze", "--series", "short.csv"]);
+    assert!(err.contains("too short"), "{err}");
+
+    // `run` refuses an output folder that holds a run, before any work.
+    std::fs::create_dir_all(dir.join("out/run")).expect("mkdir");
+    std::fs::write(dir.join("out/run/series.csv"), "t,gamma\n").expect("write");
+    let err = fails(&dir, &["run", "--out", "out"]);
+    assert!(err.contains("--force"), "{err}");
+    assert!(!dir.join("out/packing.json").exists());
+}
+
+#[test]
+fn default_scene_is_printed_and_parses_to_the_paper_values() {
+    let dir = workdir("scene");
+    let text = ok(&dir, &["scene", "--default"]);
+    std::fs::write(dir.join("default.toml"), &text).expect("write");
+    let parsed = softdyn_scene::Scene::from_toml_file(dir.join("default.toml")).expect("it parses");
+    assert_eq!(parsed, softdyn_scene::Scene::default());
+    assert!(
+        text.lines().filter(|l| l.starts_with('#')).count() > 20,
+        "commented"
+    );
+    let demo = ok(&dir, &["scene", "--demo"]);
+    let parsed = softdyn_scene::Scene::from_toml_str("demo", &demo).expect("demo parses");
+    assert_eq!(parsed, softdyn_scene::Scene::demo());
+}
+
+/// Kill a real `shear` process at a pseudo-random moment after its first checkpoint, resume it,
+/// and compare with an uninterrupted run.
+#[test]
+#[ignore = "release-mode physics test: cargo test --release -- --ignored"]
+fn killed_process_resumes_to_the_uninterrupted_run() {
+    let (_, packing, _) = packing();
+    let dir = workdir("kill");
+    let packing = packing.to_str().expect("utf-8 path");
+    // SHORT_RUN, 4 t_St long.
+    let args = |out: &'static str| {
+        let mut a = vec!["shear", "--packing", packing, "--tau", "0.6"];
+        a.extend(SHORT_RUN);
+        a[8] = "4";
+        a.extend(["--out", out]);
+        a
+    };
+    ok(&dir, &args("whole/"));
+    // A delay of 0 to 0.5 s after the first checkpoint, varying from run to run.
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let delay = std::time::Duration::from_millis(u64::from(nanos % 500));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_softdyn"))
+        .args(args("killed/"))
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn shear");
+    let checkpoint = dir.join("killed/checkpoint.json");
+    let waited = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(
+            child.try_wait().expect("poll").is_none(),
+            "the run ended before its first checkpoint"
+        );
+        assert!(
+            waited.elapsed().as_secs() < 120,
+            "no checkpoint after 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(delay);
+    let finished = child.try_wait().expect("poll").is_some();
+    child.kill().expect("kill");
+    child.wait().expect("reap");
+    if !finished {
+        assert!(
+            !dir.join("killed/final.json").exists(),
+            "killed before the end"
+        );
+        ok(&dir, &["shear", "--resume", "killed/"]);
+    }
+    assert_same_run(&dir.join("whole"), &dir.join("killed"));
+}
+
+/// `softdyn run` on the tiny scene: prepare, shear and analyze in one process.
+#[test]
+#[ignore = "release-mode physics test: cargo test --release -- --ignored"]
+fn run_does_the_whole_experiment() {
+    let (scene, _, _) = packing();
+    let dir = workdir("run");
+    let scene = scene.to_str().expect("utf-8 path");
+    let args = [
+        "run", "--scene", scene, "--n", "80", "--h0", "0.1", "--beta", "0.2", "--t-max", "3",
+        "--out", "out",
+    ];
+    let text = ok(&dir, &args);
+    for key in [
+        "[1/3] prepare",
+        "[2/3] shear",
+        "[3/3] analyze",
+        "result: ",
+        "plot: ",
+    ] {
+        assert!(text.contains(key), "`{key}` missing in:\n{text}");
+    }
+    for f in [
+        "out/packing.json",
+        "out/run/series.csv",
+        "out/run/final.json",
+        "out/run/run.json",
+        "out/run/analysis.json",
+        "out/run/gamma.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    // The packing is the one `prepare` makes from the same scene and flags (the scene it
+    // records differs in the protocol flags only).
+    let (_, shared_packing, _) = packing();
+    let (mut mine, mut shared) = (
+        read_json(&dir.join("out/packing.json")),
+        read_json(shared_packing),
+    );
+    assert_eq!(mine["scene"]["protocol"]["t_max"], 3.0);
+    mine["scene"] = Value::Null;
+    shared["scene"] = Value::Null;
+    assert!(
+        mine == shared,
+        "softdyn run prepares the same packing as softdyn prepare"
+    );
+    let err = fails(&dir, &args);
+    assert!(err.contains("--force"), "{err}");
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    ok(&dir, &forced);
+    let a = read_json(&dir.join("out/run/analysis.json"));
+    assert!(a["state"].is_string());
+}

@@ -1,0 +1,302 @@
+#!/usr/bin/env bash
+# CI of the sweep workflow (tools/workflow): installs Snakemake into a venv under target/, runs
+# the tiny sweep end to end on 2 cores, checks its outputs, checks that a killed shear job is
+# resumed from its checkpoint to the same bytes, and dry-runs the paper's full sweep.
+#
+#   bash tools/workflow/ci.sh            (from anywhere; needs target/release/softdyn)
+#
+# It builds nothing: run `cargo build --release -p softdyn-cli` first. Environment:
+#   SOFTDYN=PATH            the binary to use (default target/release/softdyn)
+#   SNAKEMAKE_VENV=DIR      the venv (default target/snakemake-venv; reused when its Snakemake
+#                           is the pinned version of tools/workflow/requirements.txt)
+#   WORKFLOW_CI_DIR=DIR     scratch working directory (default target/workflow-ci; wiped)
+#   PYTHON=python3          the interpreter the venv is made from (3.11 or newer)
+# Prints one line per check and `workflow: N passed, M failed`; exits non-zero on any failure.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+cd "$ROOT"
+WF="$ROOT/tools/workflow"
+SOFTDYN="${SOFTDYN:-$ROOT/target/release/softdyn}"
+VENV="${SNAKEMAKE_VENV:-$ROOT/target/snakemake-venv}"
+WORK="${WORKFLOW_CI_DIR:-$ROOT/target/workflow-ci}"
+PYTHON="${PYTHON:-python3}"
+CORES=2
+
+passed=0
+failed=0
+failures=()
+SECONDS=0
+
+say() { printf '[workflow-ci %3ds] %s\n' "$SECONDS" "$*"; }
+ok() { passed=$((passed + 1)); printf '  ok    %s\n' "$*"; }
+bad() {
+    failed=$((failed + 1))
+    failures+=("$*")
+    printf '  FAIL  %s\n' "$*"
+}
+check_file() { # check_file PATH WHAT
+    if [ -s "$1" ]; then ok "$2: ${1#"$WORK"/}"; else bad "$2 missing or empty: $1"; fi
+}
+finish() {
+    echo
+    say "summary"
+    [ -n "${install_s:-}" ] && echo "  snakemake install   ${install_s}"
+    [ -n "${tiny_s:-}" ] && echo "  tiny sweep          ${tiny_s} s on --cores $CORES"
+    [ -n "${resume_s:-}" ] && echo "  resume check        ${resume_s} s"
+    [ -n "${dry_s:-}" ] && echo "  paper dry run       ${dry_s} s (${paper_jobs:-?} jobs planned)"
+    for f in "${failures[@]}"; do echo "  failed: $f"; done
+    echo "workflow: $passed passed, $failed failed"
+    if [ "$failed" -ne 0 ]; then exit 1; fi
+    exit 0
+}
+die() {
+    bad "$*"
+    finish
+}
+
+# --- the binary ------------------------------------------------------------------------------
+say "softdyn binary: $SOFTDYN"
+if [ ! -x "$SOFTDYN" ]; then
+    die "no executable softdyn at $SOFTDYN: build it first with 'cargo build --release -p softdyn-cli' (this script builds nothing)"
+fi
+for sub in prepare shear analyze; do
+    if ! "$SOFTDYN" "$sub" --help > /dev/null 2>&1; then
+        die "$SOFTDYN has no '$sub' subcommand: rebuild it with 'cargo build --release -p softdyn-cli'"
+    fi
+done
+ok "softdyn has prepare, shear and analyze ($("$SOFTDYN" --version))"
+
+# --- snakemake in a venv ---------------------------------------------------------------------
+PIN="$(grep -E '^snakemake==' "$WF/requirements.txt" | head -n 1 | cut -d= -f3)"
+SNAKEMAKE="$VENV/bin/snakemake"
+have="$("$SNAKEMAKE" --version 2> /dev/null || true)"
+if [ "$have" = "$PIN" ]; then
+    install_s="reused $VENV (snakemake $have)"
+    ok "snakemake $have already in $VENV"
+else
+    say "installing snakemake $PIN into $VENV (from PyPI)"
+    if ! command -v "$PYTHON" > /dev/null; then
+        die "no $PYTHON on PATH: Snakemake $PIN needs Python 3.11 or newer"
+    fi
+    if ! "$PYTHON" -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)'; then
+        die "$PYTHON is $("$PYTHON" --version 2>&1): Snakemake $PIN needs Python 3.11 or newer"
+    fi
+    t0=$SECONDS
+    rm -rf "$VENV"
+    if ! "$PYTHON" -m venv "$VENV"; then
+        die "'$PYTHON -m venv $VENV' failed (on Debian: apt-get install python3-venv)"
+    fi
+    if ! "$VENV/bin/pip" install --quiet --disable-pip-version-check -r "$WF/requirements.txt"; then
+        die "pip install -r tools/workflow/requirements.txt failed (is PyPI reachable?)"
+    fi
+    have="$("$SNAKEMAKE" --version 2> /dev/null || true)"
+    if [ "$have" != "$PIN" ]; then die "snakemake --version says '$have' after installing $PIN"; fi
+    install_s="$((SECONDS - t0)) s (python -m venv + pip install snakemake==$PIN)"
+    ok "installed snakemake $have in $((SECONDS - t0)) s"
+fi
+PY="$VENV/bin/python"
+
+smk() { # smk WORKDIR SWEEPFILE ARGS...: snakemake on the workflow with a sweep file
+    local dir="$1" sweep="$2"
+    shift 2
+    "$SNAKEMAKE" -s "$WF/Snakefile" --configfile "$sweep" --config "softdyn=$SOFTDYN" \
+        --directory "$dir" "$@"
+}
+
+# --- the tiny sweep, end to end --------------------------------------------------------------
+TINY="$WF/sweeps/tiny.yaml"
+TINY_DIR="$WORK/tiny"
+rm -rf "$WORK"
+mkdir -p "$TINY_DIR"
+say "tiny sweep: snakemake --cores $CORES (log: ${TINY_DIR#"$ROOT"/}/snakemake.log)"
+t0=$SECONDS
+if smk "$TINY_DIR" "$TINY" --cores "$CORES" > "$TINY_DIR/snakemake.log" 2>&1; then
+    tiny_s=$((SECONDS - t0))
+    ok "tiny sweep ran in $tiny_s s"
+else
+    tiny_s=$((SECONDS - t0))
+    tail -n 40 "$TINY_DIR/snakemake.log"
+    for f in "$TINY_DIR"/results/tiny/logs/*/*.log; do
+        [ -f "$f" ] && { echo "--- $f"; tail -n 15 "$f"; }
+    done
+    die "the tiny sweep failed after $tiny_s s (see $TINY_DIR/snakemake.log)"
+fi
+
+# What the tiny sweep must have made, from the sweep file itself.
+mapfile -t expected < <("$PY" - "$TINY" << 'EOF'
+import sys, yaml
+cfg = yaml.safe_load(open(sys.argv[1]))
+def tok(x):
+    # The workflow's number format, written again here as a cross-check: the shorter of the
+    # shortest round-trip decimal and the compact scientific form (0.05, 2e-3, 1).
+    x = float(x)
+    dec = repr(x)[:-2] if repr(x).endswith(".0") else repr(x)
+    sci = next(f"{x:.{d}e}" for d in range(17) if float(f"{x:.{d}e}") == x)
+    mant, exp = sci.split("e")
+    sci = (mant.rstrip("0").rstrip(".") if "." in mant else mant) + "e" + str(int(exp))
+    return sci if "e" in dec or len(sci) < len(dec) else dec
+R = f"results/{cfg['name']}"
+for h0 in cfg["h0"]:
+    for seed in cfg["seeds"]:
+        print(f"packing|{R}/packings/h0-{tok(h0)}_seed-{seed}.json")
+        for tau in cfg["tau"]:
+            for beta in cfg["beta"]:
+                run = f"{R}/runs/h0-{tok(h0)}_tau-{tok(tau)}_beta-{tok(beta)}_seed-{seed}"
+                for f in ["series.csv", "run.json", "final.json", "checkpoint.json", "analysis.json", "gamma.png"]:
+                    print(f"run file|{run}/{f}")
+for f in ["sweep.csv", "gamma_overlay.png"]:
+    print(f"summary|{R}/summary/all/{f}")
+for fig in cfg["figures"]:
+    print(f"figure|{R}/figures/sweep_{fig}.png")
+EOF
+)
+if [ "${#expected[@]}" -lt 10 ]; then die "could not list the expected outputs of $TINY"; fi
+for e in "${expected[@]}"; do check_file "$TINY_DIR/${e#*|}" "${e%%|*}"; done
+for png in "$TINY_DIR"/results/tiny/figures/*.png "$TINY_DIR"/results/tiny/runs/*/gamma.png; do
+    if [ "$(head -c 8 "$png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; then
+        ok "PNG signature: ${png#"$WORK"/}"
+    else
+        bad "not a PNG: $png"
+    fi
+done
+# sweep.csv: one row per run, each with a state, and the h0 values of the sweep file.
+if "$PY" - "$TINY" "$TINY_DIR/results/tiny/summary/all/sweep.csv" << 'EOF'; then
+import csv, sys, yaml
+cfg = yaml.safe_load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+want = len(cfg["h0"]) * len(cfg["tau"]) * len(cfg["beta"]) * len(cfg["seeds"])
+assert len(rows) == want, f"{len(rows)} rows, expected {want}"
+assert sorted(float(r["h0"]) for r in rows) == sorted(float(h) for h in cfg["h0"]), "h0 values differ"
+assert all(float(r["kappa"]) == float(cfg["kappa"]) for r in rows), "kappa differs"
+assert all(r["state"] in ("flowing", "arrested", "no-creep") for r in rows), "bad state"
+print("  sweep.csv: " + "; ".join(f"{r['run']} {r['state']} Delta={r['delta'] or '-'}" for r in rows))
+EOF
+    ok "summary/all/sweep.csv has one row per run of tiny.yaml"
+else
+    bad "summary/all/sweep.csv does not match tiny.yaml"
+fi
+# Delta against h0 is drawn when at least one run flows (whether a 64-particle run flows within
+# 20 t_St is physics, not workflow: either outcome must be reported correctly).
+SUM="$TINY_DIR/results/tiny/summary/all"
+if grep -q ',flowing,' "$SUM/sweep.csv"; then
+    check_file "$SUM/delta_vs_h0.png" "summary (a run flows)"
+elif grep -q "delta_vs_h0.png not drawn: no flowing run" "$SUM/summary.txt"; then
+    ok "no tiny run flows, and the summary says delta_vs_h0.png was not drawn"
+else
+    bad "no tiny run flows, but summary/all/summary.txt does not say so"
+fi
+# A second invocation has nothing to do: outputs, params and code are all up to date.
+if smk "$TINY_DIR" "$TINY" --cores "$CORES" -n > "$TINY_DIR/again.log" 2>&1 \
+    && grep -q "Nothing to be done" "$TINY_DIR/again.log"; then
+    ok "a second run of the tiny sweep has nothing to do"
+else
+    tail -n 20 "$TINY_DIR/again.log"
+    bad "a second run of the tiny sweep would redo jobs (see $TINY_DIR/again.log)"
+fi
+
+# --- a killed shear job is resumed -----------------------------------------------------------
+# The longest tiny run (h0 = 0.05, 20 t_St, a checkpoint every 10 t_St) is started alone in a
+# fresh folder; once its first checkpoint is on disk, snakemake and softdyn are killed with
+# SIGKILL (a node lost on a cluster: no clean-up). The next invocation must continue the run
+# with `softdyn shear --resume` and end with the same series.csv, byte for byte, as the
+# uninterrupted run of the tiny sweep above.
+RES_DIR="$WORK/resume"
+RUN="results/tiny/runs/h0-0.05_tau-0.5_beta-1_seed-1"
+mkdir -p "$RES_DIR"
+say "resume check: kill the shear job of $RUN after its first checkpoint"
+t0=$SECONDS
+# (In a group whose stderr is dropped: bash reports the SIGKILLed job there.)
+killed="$(
+    {
+        setsid "$SNAKEMAKE" -s "$WF/Snakefile" --configfile "$TINY" --config "softdyn=$SOFTDYN" \
+            --directory "$RES_DIR" --cores 1 "$RUN/final.json" > "$RES_DIR/first.log" 2>&1 < /dev/null &
+        pgid=$! # setsid makes it the leader of a new process group: snakemake and its jobs
+        result=no
+        for _ in $(seq 1 1200); do
+            if [ -f "$RES_DIR/$RUN/checkpoint.json" ]; then
+                kill -KILL -- "-$pgid" || true
+                result=yes
+                break
+            fi
+            if ! kill -0 "$pgid"; then break; fi
+            sleep 0.1
+        done
+        wait "$pgid" || true
+        echo "$result"
+    } 2> /dev/null
+)"
+if [ "$killed" = yes ] && [ ! -f "$RES_DIR/$RUN/final.json" ]; then
+    ok "shear job killed after its first checkpoint, before final.json"
+    if smk "$RES_DIR" "$TINY" --unlock > "$RES_DIR/unlock.log" 2>&1 \
+        && smk "$RES_DIR" "$TINY" --cores 1 --rerun-incomplete "$RUN/final.json" > "$RES_DIR/second.log" 2>&1; then
+        if grep -q "resuming the killed run" "$RES_DIR/results/tiny/logs/shear/${RUN##*/}.log"; then
+            ok "the rerun continued it with softdyn shear --resume"
+        else
+            bad "the rerun started the killed run afresh instead of resuming it"
+        fi
+        if cmp -s "$RES_DIR/$RUN/series.csv" "$TINY_DIR/$RUN/series.csv"; then
+            ok "resumed series.csv is identical to the uninterrupted run's"
+        else
+            bad "resumed series.csv differs from the uninterrupted run's"
+        fi
+    else
+        tail -n 30 "$RES_DIR/second.log" 2> /dev/null || true
+        bad "snakemake --rerun-incomplete failed after the kill (see $RES_DIR/second.log)"
+    fi
+else
+    tail -n 20 "$RES_DIR/first.log"
+    bad "could not kill the shear job between its first checkpoint and its end (see $RES_DIR/first.log)"
+fi
+resume_s=$((SECONDS - t0))
+
+# --- the paper sweep, dry run ----------------------------------------------------------------
+PAPER="$WF/sweeps/paper.yaml"
+PAPER_DIR="$WORK/paper"
+mkdir -p "$PAPER_DIR"
+say "paper sweep: snakemake -n"
+t0=$SECONDS
+if smk "$PAPER_DIR" "$PAPER" --cores "$CORES" -n > "$PAPER_DIR/dry-run.log" 2>&1; then
+    dry_s=$((SECONDS - t0))
+    ok "dry run of the paper sweep"
+    # The job counts, against the sweep file read independently: one packing per (h0, seed),
+    # one shear and one analyze per distinct (h0, tau, beta, seed) over all groups.
+    if counts="$("$PY" - "$PAPER" "$PAPER_DIR/dry-run.log" << 'EOF'
+import re, sys, yaml
+cfg = yaml.safe_load(open(sys.argv[1]))
+runs, packings, figure_groups, figures = set(), set(), 0, 0
+for g in cfg["groups"].values():
+    seeds = g.get("seeds", cfg["seeds"])
+    for h0 in g["h0"]:
+        for tau in g["tau"]:
+            for beta in g.get("beta", cfg.get("beta", [1])):
+                for seed in seeds:
+                    runs.add((float(h0), float(tau), float(beta), seed))
+                    packings.add((float(h0), seed))
+    figure_groups += 1 if g.get("figures") else 0
+    figures += len(g.get("figures", []))
+want = {"prepare": len(packings), "shear": len(runs), "analyze": len(runs),
+        "summary": len(cfg["groups"]) + 1, "figure_set": figure_groups, "figure": figures}
+log = open(sys.argv[2]).read()
+stats = log[log.index("Job stats:"):]
+got = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", stats, re.M)}
+bad = [f"{k}: {got.get(k)} planned, {v} expected" for k, v in want.items() if got.get(k) != v]
+print(got.get("total", "?"))
+print("; ".join(f"{k} {v}" for k, v in want.items()))
+if bad:
+    print("MISMATCH " + "; ".join(bad))
+    sys.exit(1)
+EOF
+)"; then
+        paper_jobs="$(echo "$counts" | head -n 1)"
+        ok "paper sweep plans $(echo "$counts" | sed -n 2p) ($paper_jobs jobs)"
+    else
+        bad "paper sweep job counts: $(echo "$counts" | tail -n 1)"
+    fi
+else
+    dry_s=$((SECONDS - t0))
+    tail -n 30 "$PAPER_DIR/dry-run.log"
+    bad "dry run of the paper sweep failed (see $PAPER_DIR/dry-run.log)"
+fi
+
+finish
