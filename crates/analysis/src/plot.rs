@@ -440,6 +440,86 @@ pub fn gamma_overlay_figure(
     })
 }
 
+/// The axes and curves of [`delta_vs_h0_figure`], from its rows (only the flowing ones with a
+/// positive Delta and h0 count), the fit and `t_sep(h0)` (t_St).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeltaVsH0Layout {
+    /// The h0 axis (d): `[hmin / 2, hmax * 2]` over the drawn rows.
+    pub x: (f64, f64),
+    /// The Delta axis (t_St): `[Delta_min / 3, Delta_max * 3]`, widened by the curve points
+    /// that lie within `[Delta_min / 10, Delta_max * 10]`, never further.
+    pub y: (f64, f64),
+    /// The paper's `3 t_sep(h0)`, `(h0, Delta)` at up to 200 log-spaced h0 inside the box.
+    pub paper: Vec<(f64, f64)>,
+    /// The fitted `b t_sep(h0)`, the same way (empty without a fit).
+    pub fit: Vec<(f64, f64)>,
+}
+
+/// A curve value `b t_sep` below this fraction of the smallest Delta is dropped before the
+/// range is computed (t_sep -> 0 as h0 -> h_sep).
+const TINY_T_SEP: f64 = 1e-9;
+
+/// The layout of [`delta_vs_h0_figure`] (see [`DeltaVsH0Layout`]): the y-range comes from the
+/// data, so that `t_sep(h0) -> 0` near `h0 = h_sep` (which the x-range may reach) does not
+/// stretch the log axis; curve points outside the box are dropped. `None` when no row is
+/// flowing with a positive Delta and h0.
+pub fn delta_vs_h0_layout(
+    rows: &[SweepRow],
+    fit: Option<&BFit>,
+    t_sep: &dyn Fn(f64) -> Option<f64>,
+) -> Option<DeltaVsH0Layout> {
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.h0 > 0.0 && r.h0.is_finite())
+        .filter_map(|r| {
+            r.delta
+                .filter(|d| *d > 0.0 && d.is_finite())
+                .map(|d| (r.h0, d))
+        })
+        .collect();
+    if pts.is_empty() {
+        return None;
+    }
+    let (mut hmin, mut hmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(h, d) in &pts {
+        (hmin, hmax) = (hmin.min(h), hmax.max(h));
+        (dmin, dmax) = (dmin.min(d), dmax.max(d));
+    }
+    let (x0, x1) = (hmin / 2.0, hmax * 2.0);
+    // Curves sampled at 200 log-spaced h0; non-positive or tiny t_sep dropped.
+    let hs: Vec<f64> = (0..200)
+        .map(|i| (x0.ln() + (x1 / x0).ln() * i as f64 / 199.0).exp())
+        .collect();
+    let curve = |b: f64| -> Vec<(f64, f64)> {
+        hs.iter()
+            .filter_map(|&h| t_sep(h).map(|ts| (h, b * ts)))
+            .filter(|(_, y)| y.is_finite() && *y > TINY_T_SEP * dmin)
+            .collect()
+    };
+    let mut paper = curve(3.0);
+    let mut ours = fit
+        .filter(|f| f.b.is_finite() && f.b > 0.0)
+        .map(|f| curve(f.b))
+        .unwrap_or_default();
+    // y = [dmin / 3, dmax * 3], widened by the curve points within a factor 10 of the data.
+    let (mut y0, mut y1) = (dmin / 3.0, dmax * 3.0);
+    for &(_, y) in paper.iter().chain(ours.iter()) {
+        if y >= dmin / 10.0 && y <= dmax * 10.0 {
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    paper.retain(|&(_, y)| y >= y0 && y <= y1);
+    ours.retain(|&(_, y)| y >= y0 && y <= y1);
+    Some(DeltaVsH0Layout {
+        x: (x0, x1),
+        y: (y0, y1),
+        paper,
+        fit: ours,
+    })
+}
+
 /// `delta_vs_h0.png` like the paper's Fig. 3, log-log: the mean Delta over seeds at each h0 with
 /// a bar of one standard deviation (circles; single runs as small grey dots), the fitted
 /// `b t_sep(h0)` curve when `fit` is given, and the paper's `3 t_sep(h0)`. `t_sep` gives the
@@ -447,7 +527,7 @@ pub fn gamma_overlay_figure(
 /// defined; usually `&|h0| t_sep_eq5(h0, kappa, h_sep).ok()` ([`crate::sweep::t_sep_eq5`]).
 /// When all rows share one
 /// kappa, the Poiseuille/Hertz crossover `h0 = kappa^(2/3) d` is marked. Only flowing rows with a
-/// Delta are drawn.
+/// Delta are drawn. Axes and curves as [`delta_vs_h0_layout`] computes them.
 pub fn delta_vs_h0_figure(
     rows: &[SweepRow],
     fit: Option<&BFit>,
@@ -471,36 +551,13 @@ pub fn delta_vs_h0_figure(
         )));
     }
     let groups = group_by_h0(&flowing);
-    let hmin = flowing.iter().map(|r| r.h0).fold(f64::INFINITY, f64::min);
-    let hmax = flowing
-        .iter()
-        .map(|r| r.h0)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let (x0, x1) = (hmin / 2.0, hmax * 2.0);
-    // Curves sampled at 200 log-spaced h0.
-    let hs: Vec<f64> = (0..200)
-        .map(|i| (x0.ln() + (x1 / x0).ln() * i as f64 / 199.0).exp())
-        .collect();
-    let curve = |b: f64| -> Vec<(f64, f64)> {
-        hs.iter()
-            .filter_map(|&h| t_sep(h).map(|ts| (h, b * ts)))
-            .filter(|(_, y)| y.is_finite() && *y > 0.0)
-            .collect()
-    };
-    let paper = curve(3.0);
-    let ours = fit.map(|f| curve(f.b)).unwrap_or_default();
-    let mut ylo = f64::INFINITY;
-    let mut yhi = f64::NEG_INFINITY;
-    for r in &flowing {
-        let d = r.delta.unwrap_or(1.0);
-        ylo = ylo.min(d);
-        yhi = yhi.max(d);
-    }
-    for &(_, y) in paper.iter().chain(ours.iter()) {
-        ylo = ylo.min(y);
-        yhi = yhi.max(y);
-    }
-    let (y0, y1) = (ylo / 1.6, yhi * 1.6);
+    let DeltaVsH0Layout {
+        x: (x0, x1),
+        y: (y0, y1),
+        paper,
+        fit: ours,
+    } = delta_vs_h0_layout(&flowing, fit, t_sep)
+        .ok_or_else(|| fail("no flowing run with a Delta".to_string()))?;
     let kappa = flowing[0].kappa;
     let one_kappa = flowing
         .iter()

@@ -1,7 +1,8 @@
 //! The figures render as PNG files of the requested size, atomically.
 
 use softdyn_analysis::plot::{
-    OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
+    OverlayCurve, PlotOptions, delta_vs_h0_figure, delta_vs_h0_layout, gamma_figure,
+    gamma_overlay_figure,
 };
 use softdyn_analysis::synthetic::{CreepFlowCurve, GaussianNoise, SaturatingCurve};
 use softdyn_analysis::{
@@ -245,6 +246,68 @@ fn delta_vs_h0_renders_points_bars_and_curves() {
         Err(AnalysisError::Plot { .. })
     ));
     only(&d, &["delta_vs_h0.png"]);
+}
+
+#[test]
+fn delta_vs_h0_y_range_follows_the_data_when_the_x_range_reaches_h_sep() {
+    // h0 = 0.1 and 1e-3 at kappa = 1e-3, h_sep = 0.2 d (the CLI's): the x-range reaches
+    // 2 * 0.1 = h_sep, where t_sep -> 0.
+    let t_sep = |h0: f64| t_sep_eq5(h0, 1e-3, 0.2).ok();
+    let rows: Vec<SweepRow> = [0.1, 1e-3]
+        .iter()
+        .map(|&h0| {
+            let ts = t_sep(h0).unwrap();
+            let p = RunParams {
+                h0,
+                kappa: 1e-3,
+                tau: 0.5,
+                beta: 1.0,
+                seed: 1,
+            };
+            SweepRow::new(
+                "r",
+                p,
+                State::Flowing,
+                Some(3.0 * ts),
+                Some(Quality::Good),
+                ts,
+            )
+            .unwrap()
+        })
+        .collect();
+    let dmin = rows
+        .iter()
+        .filter_map(|r| r.delta)
+        .fold(f64::INFINITY, f64::min);
+    let dmax = rows.iter().filter_map(|r| r.delta).fold(0.0, f64::max);
+    let fit = fit_b(&rows).unwrap();
+    let l = delta_vs_h0_layout(&rows, Some(&fit), &t_sep).unwrap();
+    assert_eq!(l.x, (5e-4, 0.2));
+    assert!(
+        l.y.0 > 1e-3 * dmin && l.y.0 <= dmin / 3.0,
+        "{:?}, Delta >= {dmin}",
+        l.y
+    );
+    assert!(
+        l.y.1 >= 3.0 * dmax && l.y.1 <= 10.0 * dmax,
+        "{:?}, Delta <= {dmax}",
+        l.y
+    );
+    // Both curves pass through the data (b = 3), are kept there and clipped to the box.
+    for c in [&l.paper, &l.fit] {
+        assert!(c.len() > 100, "{} points", c.len());
+        assert!(
+            c.iter()
+                .all(|&(h, y)| h >= l.x.0 && h <= l.x.1 && y >= l.y.0 && y <= l.y.1)
+        );
+    }
+    let d = dir("fig3-hsep");
+    let p = d.join("delta_vs_h0.png");
+    delta_vs_h0_figure(&rows, Some(&fit), &t_sep, &p, &PlotOptions::default()).unwrap();
+    assert_eq!(png_size(&p).0, 1000);
+    only(&d, &["delta_vs_h0.png"]);
+    // No flowing row: no layout.
+    assert!(delta_vs_h0_layout(&[], None, &t_sep).is_none());
 }
 
 #[test]

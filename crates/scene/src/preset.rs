@@ -33,8 +33,8 @@ pub enum ContactScheme {
 pub enum Preset {
     /// The paper's numerics: Gear particles, explicit contacts, `dt = t_M / 5` ([`FAITHFUL`]).
     Faithful,
-    /// The cheapest settings whose Delta stays within 2 % of `faithful` ([`FAST`]; provisional
-    /// until the measurements of issue 6 fill it in).
+    /// The cheapest robust settings whose Delta stays within 2 % of `faithful` ([`FAST`],
+    /// measured in `docs/accuracy.md`).
     Fast,
     /// No preset: the scene's own `particle_scheme`, `contact_scheme`, `dt_over_tm`, `skin`.
     Custom,
@@ -83,17 +83,19 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
     skin: 0.1,
 };
 
-/// PROVISIONAL values of the `fast` preset, NOT yet measured.
+/// The `fast` preset, measured (`docs/accuracy.md`): velocity Verlet, the `implicit` contact
+/// update, `dt = 10 t_M` (50x fewer steps than faithful), skin 0.15 d.
 ///
-/// Issue 6 measures Delta against cost for `dt_over_tm` in 0.2..20+, both schemes and two skins,
-/// and defines `fast` as the cheapest setting whose Delta stays within 2 % of [`FAITHFUL`] at
-/// `h0 = 2e-3` and `h0 = 5e-2`. Until then `fast` is the implicit contact update at
-/// `dt = t_M` (5x fewer steps than faithful) with a wider skin. Change the numbers HERE only:
-/// scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them from this constant
-/// (the default scene text only refers to it by name).
+/// On one N = 150 packing at `tau = 0.5`, Delta moved by 0.04 % (`h0 = 5e-2`) and 0.16 %
+/// (`h0 = 2e-3`) against [`FAITHFUL`], the largest deviation of gamma(t) was 4e-4, and the run
+/// was 14-22x cheaper in wall time. `dt = 20 t_M` fails (particle inertia: a gap closes within
+/// a step); the explicit update fails at `10 t_M` and is within 0.2 % at `5 t_M`, a margin of
+/// only 2 on its stability limit, so the implicit update at `10 t_M` is preferred. Change the
+/// numbers HERE only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read
+/// them from this constant (the default scene text only refers to it by name).
 pub const FAST: NumericsPreset = NumericsPreset {
-    particle_scheme: ParticleScheme::Gear,
+    particle_scheme: ParticleScheme::Verlet,
     contact_scheme: ContactScheme::Implicit,
-    dt_over_tm: 1.0,
+    dt_over_tm: 10.0,
     skin: 0.15,
 };

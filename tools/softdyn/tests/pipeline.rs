@@ -425,6 +425,47 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
         let bytes = std::fs::read(dir.join(png)).expect(png);
         assert!(bytes.starts_with(b"\x89PNG"), "{png}");
     }
+
+    // The light results (run.json and analysis.json, no series.csv) give the same rows and
+    // delta_vs_h0.png; a folder with only run.json is skipped with a warning.
+    let mut args = vec!["analyze".to_owned(), "--sweep".to_owned()];
+    for h0 in [2e-3, 5e-3, 2e-2, 5e-2] {
+        let (from, to) = (dir.join(format!("runs/h0-{h0}")), format!("light/h0-{h0}"));
+        std::fs::create_dir_all(dir.join(&to)).expect("light folder");
+        for f in ["run.json", "analysis.json"] {
+            std::fs::copy(from.join(f), dir.join(&to).join(f)).expect(f);
+        }
+        args.push(to);
+    }
+    std::fs::create_dir_all(dir.join("light/bare")).expect("bare folder");
+    std::fs::copy(
+        dir.join("runs/h0-0.002/run.json"),
+        dir.join("light/bare/run.json"),
+    )
+    .expect("run.json");
+    args.push("light/bare".to_owned());
+    args.extend(["--out", "light-out", "--plot"].map(str::to_owned));
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = softdyn(&dir, &argv);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}\n{err}");
+    assert!(text.contains("1 run folder(s) skipped"), "{text}");
+    assert!(err.contains("skipping light/bare"), "{err}");
+    assert!(!dir.join("light/h0-0.002/series.csv").exists());
+    let light =
+        softdyn_analysis::read_sweep_csv(&dir.join("light-out/sweep.csv")).expect("sweep.csv");
+    assert_eq!(light.len(), rows.len());
+    for (l, r) in light.iter().zip(&rows) {
+        assert_eq!(l.run, r.run.replacen("runs/", "light/", 1));
+        let mut l = l.clone();
+        l.run.clone_from(&r.run);
+        assert_eq!(&l, r);
+    }
+    let bytes = std::fs::read(dir.join("light-out/delta_vs_h0.png")).expect("delta_vs_h0.png");
+    assert!(bytes.starts_with(b"\x89PNG"));
+    assert!(!dir.join("light-out/gamma_overlay.png").exists());
+    assert!(text.contains("gamma_overlay.png not drawn"), "{text}");
 }
 
 /// Asserts that a resumed run wrote the same bytes as the uninterrupted one: series.csv and

@@ -33,7 +33,9 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///       Delta/t_sep) in DIR/sweep.csv, the fit Delta = b t_sep (least squares in log space,
 ///       b with its standard error), and with --plot DIR/delta_vs_h0.png (the paper's Fig. 3)
 ///       and DIR/gamma_overlay.png. A run without analysis.json (or with one older than its
-///       series) is analysed first.
+///       series) is analysed first. A run folder with run.json and analysis.json but no
+///       series.csv (the light results of data/results/) is taken with its analysis as it is,
+///       and left out of gamma_overlay.png only.
 ///
 /// The rule: rows with t <= 3 beta (the elastic jump and the ramp) are skipped; one straight
 /// line is fitted to the creep phase and one to the flow phase, the breakpoint chosen by least
@@ -300,22 +302,29 @@ fn run_name(dir: &Path) -> String {
     }
 }
 
-/// One run of a sweep: its row, and its series for the overlay.
-fn sweep_run(dir: &Path, h_sep: f64) -> Result<(SweepRow, Series), BoxError> {
+/// One run of a sweep: its row, and its series for the overlay (`None` for a folder of light
+/// results: run.json and analysis.json without series.csv, whose analysis is used as it is).
+fn sweep_run(dir: &Path, h_sep: f64) -> Result<(SweepRow, Option<Series>), BoxError> {
     let record = read_record(dir)?;
-    let series = Series::from_path(&dir.join(files::SERIES))?;
+    let series_path = dir.join(files::SERIES);
     let path = dir.join(ANALYSIS);
-    // An analysis is reused only when it is of the series as it is now.
-    let cached = Analysis::read_json(&path)
-        .ok()
-        .filter(|a| a.window.rows_total == series.len());
-    let analysis = match cached {
-        Some(a) => a,
-        None => {
-            let a = analyze(&series, &DeltaOptions::with_beta(record.protocol.beta))?;
-            a.write_json(&path)?;
-            a
-        }
+    let (analysis, series) = if !series_path.exists() && path.is_file() {
+        (Analysis::read_json(&path)?, None)
+    } else {
+        let series = Series::from_path(&series_path)?;
+        // An analysis is reused only when it is of the series as it is now.
+        let cached = Analysis::read_json(&path)
+            .ok()
+            .filter(|a| a.window.rows_total == series.len());
+        let analysis = match cached {
+            Some(a) => a,
+            None => {
+                let a = analyze(&series, &DeltaOptions::with_beta(record.protocol.beta))?;
+                a.write_json(&path)?;
+                a
+            }
+        };
+        (analysis, Some(series))
     };
     let m = &record.scene.material;
     let params = RunParams {
@@ -358,6 +367,12 @@ fn b_text(fit: &BFit) -> String {
         num(fit.ratio_max)
     );
     s
+}
+
+/// The legend text of a run in gamma_overlay.png: its name only, as
+/// [`gamma_overlay_figure`] adds the state itself.
+fn overlay_label(row: &SweepRow) -> String {
+    row.run.clone()
 }
 
 /// `softdyn analyze --sweep`.
@@ -440,25 +455,65 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64) -> CmdResult {
         } else {
             let _ = writeln!(s, "delta_vs_h0.png not drawn: no flowing run");
         }
-        let labels: Vec<String> = rows
-            .iter()
-            .map(|r| format!("{} ({})", r.run, r.state.as_str()))
-            .collect();
+        let labels: Vec<String> = rows.iter().map(overlay_label).collect();
         let overlay: Vec<OverlayCurve<'_>> = rows
             .iter()
             .zip(&curves)
             .zip(&labels)
-            .map(|((r, series), label)| OverlayCurve {
-                label,
-                series,
-                state: Some(r.state),
+            .filter_map(|((r, series), label)| {
+                series.as_ref().map(|series| OverlayCurve {
+                    label,
+                    series,
+                    state: Some(r.state),
+                })
             })
             .collect();
-        let png = out.join("gamma_overlay.png");
-        gamma_overlay_figure(&overlay, &png, &PlotOptions::default())?;
-        written.push(png);
+        let light = rows.len() - overlay.len();
+        if overlay.is_empty() {
+            let _ = writeln!(
+                s,
+                "gamma_overlay.png not drawn: no run folder has a series.csv"
+            );
+        } else {
+            if light > 0 {
+                let _ = writeln!(
+                    s,
+                    "gamma_overlay.png: {light} run(s) without series.csv left out"
+                );
+            }
+            let png = out.join("gamma_overlay.png");
+            gamma_overlay_figure(&overlay, &png, &PlotOptions::default())?;
+            written.push(png);
+        }
     }
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     let _ = writeln!(s, "written: {}", names.join(", "));
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overlay_label_leaves_the_state_to_the_figure() {
+        let p = RunParams {
+            h0: 0.1,
+            kappa: 1e-3,
+            tau: 0.5,
+            beta: 0.2,
+            seed: 1,
+        };
+        let t_sep = t_sep_eq5(p.h0, p.kappa, 0.2).expect("t_sep");
+        for (state, delta) in [
+            (State::Flowing, Some(2.0)),
+            (State::Arrested, None),
+            (State::NoCreep, None),
+        ] {
+            let row = SweepRow::new("runs/h0-0.1", p, state, delta, None, t_sep).expect("row");
+            let label = overlay_label(&row);
+            assert_eq!(label, "runs/h0-0.1");
+            assert!(!label.contains(state.as_str()), "{label}");
+        }
+    }
 }
