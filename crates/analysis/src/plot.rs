@@ -770,7 +770,7 @@ pub fn loglog_scatter_figure(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
+            .position(SeriesLabelPosition::UpperRight)
             .label_font(("sans-serif", fs(opts, 15.0)))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)

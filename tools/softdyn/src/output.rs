@@ -1,7 +1,6 @@
 //! Output helpers shared by the subcommands: stdout that tolerates a closed pipe, and
 //! atomic file writes.
 
-use std::fs;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -19,31 +18,11 @@ pub fn print_stdout(text: &str) -> Result<(), BoxError> {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed and
-/// synced, then renamed over `path`. A reader never sees a half-written file.
+/// Writes `bytes` to `path` atomically (temporary file in the same directory, synced, renamed:
+/// a reader never sees a half-written file), with the path in the error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BoxError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("'{}' is not a file path", path.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| -> io::Result<()> {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        format!("cannot write '{}': {e}", path.display()).into()
-    })
+    softdyn_scene::write_atomic_bytes(path, bytes)
+        .map_err(|e| format!("cannot write '{}': {e}", path.display()).into())
 }
 
 /// `x` in `%.4e` style (`1.0234e-5`), or `0` for an exact zero.
