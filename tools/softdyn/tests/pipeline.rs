@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-/// Shear flags of the short runs: the ramp over beta = 0.2 t_St, 1.5 t_St in all (about 14000
-/// steps at dt = t_M = 1.06e-4 t_St), a checkpoint every 0.5 t_St.
+/// Shear flags of the short runs: the ramp over beta = 0.2 t_St, 1.5 t_St in all (about 1400
+/// steps with the `fast` preset, dt = 10 t_M = 1.06e-3 t_St), a checkpoint every 0.5 t_St.
 const SHORT_RUN: [&str; 8] = [
     "--beta",
     "0.2",
@@ -76,6 +76,21 @@ fn fails(dir: &Path, args: &[&str]) -> String {
     );
     assert!(out.stdout.is_empty(), "softdyn {args:?} printed on stdout");
     stderr
+}
+
+/// Time step of a state file's scene, `dt = dt_over_tm kappa / (3 pi)`, in t_St.
+fn time_step(state: &Path) -> f64 {
+    let v = read_json(state);
+    let dt_over_tm = v["scene"]["numerics"]["dt_over_tm"]
+        .as_f64()
+        .expect("dt_over_tm");
+    let kappa = v["scene"]["material"]["kappa"].as_f64().expect("kappa");
+    dt_over_tm * kappa / (3.0 * std::f64::consts::PI)
+}
+
+/// `--max-steps` value that stops a run of time step `dt` at about `t` t_St.
+fn steps_to(t: f64, dt: f64) -> String {
+    ((t / dt).round() as u64).to_string()
 }
 
 fn read_json(path: &Path) -> Value {
@@ -183,6 +198,7 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     let report = ok(&dir, &args);
     assert!(report.contains("stopped: time-limit"), "{report}");
     let run = dir.join("run");
+    let dt = time_step(Path::new(packing));
 
     // series.csv: the columns, a row every 0.01 t_St from 0 to 1.5, tau(t) of the ramp.
     let (header, rows) = series_rows(&run.join("series.csv"));
@@ -205,7 +221,9 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     for (k, r) in rows.iter().enumerate() {
         assert_eq!(r.len(), header.len());
         let t = r[it];
-        assert!((t - k as f64 * 0.01).abs() < 2e-4, "row {k} at t = {t}");
+        // Row k is written at the first step at or after k * 0.01.
+        let late = t - k as f64 * 0.01;
+        assert!((-1e-12..dt + 1e-12).contains(&late), "row {k} at t = {t}");
         let tau = 0.5 * (1.0 - (-t / 0.2).exp());
         assert!((r[itau] - tau).abs() < 1e-12, "tau_applied at t = {t}");
     }
@@ -506,18 +524,22 @@ fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
         ok(&dir, &args)
     };
     shear("whole/", &[]);
+    let dt = time_step(Path::new(packing));
+    let (s074, s064, s095, s001) = (
+        steps_to(0.74, dt),
+        steps_to(0.64, dt),
+        steps_to(0.95, dt),
+        steps_to(0.01, dt),
+    );
     // Interrupted once, between the first and second checkpoints (t ~ 0.74 t_St).
-    let text = shear("once/", &["--max-steps", "7000"]);
+    let text = shear("once/", &["--max-steps", &s074]);
     assert!(text.contains("stopped: step-limit"), "{text}");
     assert!(!dir.join("once/final.json").exists());
     ok(&dir, &["shear", "--resume", "once/"]);
     // Interrupted twice: at ~0.64 t_St, then ~0.95 t_St after the checkpoint at 0.5 (so past
     // the one at 1.0), then finished.
-    shear("twice/", &["--max-steps", "6000"]);
-    ok(
-        &dir,
-        &["shear", "--resume", "twice/", "--max-steps", "9000"],
-    );
+    shear("twice/", &["--max-steps", &s064]);
+    ok(&dir, &["shear", "--resume", "twice/", "--max-steps", &s095]);
     assert!(!dir.join("twice/final.json").exists());
     ok(&dir, &["shear", "--resume", "twice/"]);
     let whole = dir.join("whole");
@@ -533,7 +555,7 @@ fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
     // A finished run has nothing to resume; a run stopped before its first checkpoint neither.
     let err = fails(&dir, &["shear", "--resume", "whole/"]);
     assert!(err.contains("nothing to resume"), "{err}");
-    shear("early/", &["--max-steps", "100"]);
+    shear("early/", &["--max-steps", &s001]);
     let err = fails(&dir, &["shear", "--resume", "early/"]);
     assert!(err.contains("no checkpoint yet"), "{err}");
 }
