@@ -20,7 +20,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use softdyn::cell::{Cell, NeighbourParams};
 use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Scheme};
-use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, System};
+use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
 
 const CUTOFF: f64 = 0.25;
 const SKIN: f64 = 0.1;
@@ -107,8 +107,52 @@ fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
     group.finish();
 }
 
+/// One step of the creep experiment (issue 5): N = 1000, all modes, the cell driven at constant
+/// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics and the `fast`
+/// preset (Verlet, implicit contacts, `dt = 10 t_M`), 1 thread.
+fn bench_shear(c: &mut Criterion, material: Material) {
+    let mut group = c.benchmark_group("shear_step_all_modes");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    let model = FullModel::new(material, Modes::ALL).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (name, particle_scheme, contact_scheme, dt_over_tm) in [
+        ("faithful", ParticleScheme::Gear, Scheme::Explicit, 0.2),
+        ("fast", ParticleScheme::Verlet, Scheme::Implicit, 10.0),
+    ] {
+        let (p, cell) = fcc([5, 5, 10], 17);
+        let numerics = Numerics {
+            particle_scheme,
+            contact_scheme,
+            dt: dt_over_tm * material.maxwell_time(),
+            neighbours: NeighbourParams::new(CUTOFF, SKIN).unwrap(),
+            verify_list: false,
+        };
+        let drive = CellDrive {
+            pressure: Some(1.0),
+            shear: Some(ShearStress::Ramp {
+                tau_f: 0.5,
+                beta: 1.0,
+            }),
+            response_time: 0.25 * TI,
+        };
+        let mut s = System::new(model, p, cell, drive, numerics).unwrap();
+        s.run(5).unwrap();
+        group.throughput(Throughput::Elements(s.observables().pairs as u64));
+        group.bench_with_input(BenchmarkId::new(name, 1000), &1000, |b, _| {
+            pool.install(|| b.iter(|| black_box(&mut s).step().unwrap()))
+        });
+    }
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let material = Material::reduced(1e-3, 2e-3, 8.0).unwrap();
+    bench_shear(c, material);
     bench_model(
         c,
         "all_modes",
