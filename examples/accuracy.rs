@@ -3,14 +3,16 @@
 //! finest run.
 //!
 //! `cargo run --release --example accuracy -- N H0 TAU T_MAX OUT.csv [variant ...]` where a
-//! variant is `particle:contact:dt_over_tm:modes:skin` (e.g. `gear:explicit:0.2:all:0.15`);
-//! the first variant is the reference. Prints and writes one CSV row per variant: Delta, state,
+//! variant is `particle:contact:dt_over_tm:modes:skin[:ti]` (e.g. `gear:explicit:0.2:all:0.15`,
+//! or `verlet:implicit:20:all:0.15:0.4` for a heavier inertia `t_i = 0.4 t_St`); the first
+//! variant is the reference. In place of `N`, a packing file (`*.json`, from `softdyn prepare`
+//! or a sweep) is sheared as it is, with its own scene; `H0` must then match the file's. Prints and writes one CSV row per variant: Delta, state,
 //! the largest deviation of gamma(t) from the reference, steps, wall seconds.
 
 use softdyn::analysis::{DeltaOptions, Series, analyze};
 use softdyn::experiment::shear::{ShearProtocol, ShearRun, files};
 use softdyn::packing::prepare;
-use softdyn::scene::{ContactScheme, ParticleScheme, Preset, Scene, StateKind};
+use softdyn::scene::{ContactScheme, ParticleScheme, Preset, Scene, Snapshot, StateKind};
 use std::time::Instant;
 
 /// `accuracy plot OUT.png A.csv [B.csv ...]`: relative Delta error against wall time, log-log,
@@ -70,27 +72,53 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args.len() < 6 {
         return Err("usage: accuracy N H0 TAU T_MAX OUT.csv VARIANT...".into());
     }
-    let n: usize = args[0].parse()?;
+    let from_file = args[0].ends_with(".json");
     let h0: f64 = args[1].parse()?;
     let tau: f64 = args[2].parse()?;
     let t_max: f64 = args[3].parse()?;
     let out = &args[4];
-    let mut base = Scene::demo();
-    base.system.n = n;
-    base.material.h0 = h0;
+    let loaded = if from_file {
+        Some(Snapshot::read(&args[0])?)
+    } else {
+        None
+    };
+    let mut base = match &loaded {
+        Some(snap) => {
+            if (snap.scene.material.h0 - h0).abs() > 1e-12 * h0 {
+                return Err(format!(
+                    "{}: material.h0 = {} but H0 = {h0} was given",
+                    args[0], snap.scene.material.h0
+                )
+                .into());
+            }
+            snap.scene.clone()
+        }
+        None => {
+            let mut s = Scene::demo();
+            s.system.n = args[0].parse()?;
+            s.material.h0 = h0;
+            s
+        }
+    };
+    let n = base.system.n;
     base.protocol.tau = tau;
     base.protocol.t_max = t_max;
     base.protocol.stop_strain = 1.5;
     base.protocol.sample_every = 0.02;
     base.protocol.checkpoint_every = 1e9;
-    let wall = Instant::now();
-    let packing = prepare(&base, &mut |_| {})?;
-    eprintln!(
-        "prepared N = {n}, h0 = {h0}: phi = {:.4} in {:.1} s",
-        packing.summary.packing_fraction,
-        wall.elapsed().as_secs_f64()
-    );
-    let snap = packing.simulation.to_snapshot(&base, StateKind::Packing);
+    let snap = match loaded {
+        Some(snap) => snap,
+        None => {
+            let wall = Instant::now();
+            let packing = prepare(&base, &mut |_| {})?;
+            eprintln!(
+                "prepared N = {n}, h0 = {h0}: phi = {:.4} in {:.1} s",
+                packing.summary.packing_fraction,
+                wall.elapsed().as_secs_f64()
+            );
+            packing.simulation.to_snapshot(&base, StateKind::Packing)
+        }
+    };
     let mut rows = vec![
         "variant,particle,contact,dt_over_tm,modes,skin,state,delta,max_dev_gamma,final_gamma,steps,wall_s".to_string(),
     ];
@@ -112,6 +140,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.modes.sliding = !normal;
         scene.modes.rotation = !normal;
         scene.numerics.skin = f[4].parse()?;
+        if let Some(ti) = f.get(5) {
+            scene.material.ti = ti.parse()?;
+        }
         let dir = std::env::temp_dir().join(format!("softdyn-accuracy-{}-{v}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let start = Instant::now();

@@ -364,6 +364,28 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     assert!((t_sep - 0.5 * 2f64.ln()).abs() < 1e-12, "t_sep {t_sep}");
     assert!(lines.next().is_none());
     assert!(dir.join("sweep/gamma_overlay.png").is_file());
+
+    // --skip-ramp: the fit window starts at SKIP_RAMP * beta, and a sweep redoes a stored
+    // analysis that was made with another value (and keeps one made with the same).
+    ok(&dir, &["analyze", "--sweep", "run/", "--skip-ramp", "1"]);
+    let c = read_json(&run.join("analysis.json"));
+    assert_eq!(c["options"]["skip_ramp"], 1.0);
+    let t_skip = c["window"]["t_skip"].as_f64().expect("t_skip");
+    assert!((t_skip - 0.2).abs() < 1e-12, "t_skip {t_skip} = 1 beta");
+    let stamp = std::fs::metadata(run.join("analysis.json"))
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    ok(&dir, &["analyze", "--sweep", "run/", "--skip-ramp", "1"]);
+    let again = std::fs::metadata(run.join("analysis.json"))
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    assert_eq!(stamp, again, "an analysis with the same options is reused");
+    ok(&dir, &["analyze", "run/"]);
+    let d = read_json(&run.join("analysis.json"));
+    assert_eq!(d["options"]["skip_ramp"], 3.0, "the default is 3 beta");
+    assert_eq!(d["delta"], a["delta"]);
+    let err = fails(&dir, &["analyze", "run/", "--skip-ramp", "-1"]);
+    assert!(err.contains("skip_ramp"), "{err}");
 }
 
 /// Writes a fake run folder: a synthetic creep-then-flow series with the creep time `delta`

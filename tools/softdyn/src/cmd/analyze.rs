@@ -37,7 +37,7 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///       series.csv (the light results of data/results/) is taken with its analysis as it is,
 ///       and left out of gamma_overlay.png only.
 ///
-/// The rule: rows with t <= 3 beta (the elastic jump and the ramp) are skipped; one straight
+/// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped; one straight
 /// line is fitted to the creep phase and one to the flow phase, the breakpoint chosen by least
 /// squares over all candidates; Delta is their intersection, measured from t = 0. A run whose
 /// strain saturates below 100 % is "arrested", one that one line fits as well as two is
@@ -80,6 +80,24 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub h_sep: f64,
+    /// Rows with t <= SKIP_RAMP * beta are left out of the fit (the elastic jump and the ramp).
+    /// Lower it (e.g. 1) when the creep is shorter than 3 beta, as at large h0; with --sweep, a
+    /// stored analysis made with another value is redone.
+    #[arg(
+        long,
+        value_name = "BETAS",
+        default_value_t = DeltaOptions::default().skip_ramp,
+        allow_hyphen_values = true
+    )]
+    pub skip_ramp: f64,
+}
+
+/// The Delta options of a run with ramp time `beta` and the `--skip-ramp` of the command line.
+fn delta_options(beta: f64, skip_ramp: f64) -> DeltaOptions {
+    DeltaOptions {
+        skip_ramp,
+        ..DeltaOptions::with_beta(beta)
+    }
 }
 
 /// Runs `softdyn analyze`.
@@ -90,7 +108,7 @@ pub fn run(args: &Args) -> CmdResult {
     if let Some(path) = &args.series {
         let beta = args.beta.unwrap_or(1.0);
         let series = Series::from_path(path)?;
-        let analysis = analyze(&series, &DeltaOptions::with_beta(beta))?;
+        let analysis = analyze(&series, &delta_options(beta, args.skip_ramp))?;
         let mut written = Vec::new();
         if let Some(out) = &args.out {
             analysis.write_json(out)?;
@@ -114,7 +132,7 @@ pub fn run(args: &Args) -> CmdResult {
     }
     if args.sweep {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
-        return sweep(&args.runs, &out, args.plot, args.h_sep);
+        return sweep(&args.runs, &out, args.plot, args.h_sep, args.skip_ramp);
     }
     if args.runs.len() > 1 {
         return Err(format!(
@@ -125,7 +143,7 @@ pub fn run(args: &Args) -> CmdResult {
     }
     let dir = &args.runs[0];
     let out = args.out.clone().unwrap_or_else(|| dir.join(ANALYSIS));
-    let done = analyze_run(dir, args.beta, &out, args.plot)?;
+    let done = analyze_run(dir, args.beta, args.skip_ramp, &out, args.plot)?;
     Ok(report(
         &done.series,
         &done.analysis,
@@ -147,11 +165,13 @@ pub struct RunAnalysis {
     pub written: Vec<PathBuf>,
 }
 
-/// Analyses the run in `dir` (beta from its run.json unless `beta` is given), writes the
-/// analysis to `out` and, with `plot`, gamma.png beside it.
+/// Analyses the run in `dir` (beta from its run.json unless `beta` is given; rows with
+/// `t <= skip_ramp * beta` left out), writes the analysis to `out` and, with `plot`, gamma.png
+/// beside it.
 pub fn analyze_run(
     dir: &Path,
     beta: Option<f64>,
+    skip_ramp: f64,
     out: &Path,
     plot: bool,
 ) -> Result<RunAnalysis, BoxError> {
@@ -167,7 +187,7 @@ pub fn analyze_run(
     };
     let beta = beta.unwrap_or_else(|| record.as_ref().map_or(1.0, |r| r.protocol.beta));
     let series = Series::from_path(&dir.join(files::SERIES))?;
-    let analysis = analyze(&series, &DeltaOptions::with_beta(beta))?;
+    let analysis = analyze(&series, &delta_options(beta, skip_ramp))?;
     analysis.write_json(out)?;
     let mut written = vec![out.to_path_buf()];
     if plot {
@@ -304,7 +324,11 @@ fn run_name(dir: &Path) -> String {
 
 /// One run of a sweep: its row, and its series for the overlay (`None` for a folder of light
 /// results: run.json and analysis.json without series.csv, whose analysis is used as it is).
-fn sweep_run(dir: &Path, h_sep: f64) -> Result<(SweepRow, Option<Series>), BoxError> {
+fn sweep_run(
+    dir: &Path,
+    h_sep: f64,
+    skip_ramp: f64,
+) -> Result<(SweepRow, Option<Series>), BoxError> {
     let record = read_record(dir)?;
     let series_path = dir.join(files::SERIES);
     let path = dir.join(ANALYSIS);
@@ -312,14 +336,15 @@ fn sweep_run(dir: &Path, h_sep: f64) -> Result<(SweepRow, Option<Series>), BoxEr
         (Analysis::read_json(&path)?, None)
     } else {
         let series = Series::from_path(&series_path)?;
-        // An analysis is reused only when it is of the series as it is now.
+        // An analysis is reused only when it is of the series as it is now, with these options.
+        let options = delta_options(record.protocol.beta, skip_ramp);
         let cached = Analysis::read_json(&path)
             .ok()
-            .filter(|a| a.window.rows_total == series.len());
+            .filter(|a| a.window.rows_total == series.len() && a.options == options);
         let analysis = match cached {
             Some(a) => a,
             None => {
-                let a = analyze(&series, &DeltaOptions::with_beta(record.protocol.beta))?;
+                let a = analyze(&series, &options)?;
                 a.write_json(&path)?;
                 a
             }
@@ -376,14 +401,14 @@ fn overlay_label(row: &SweepRow) -> String {
 }
 
 /// `softdyn analyze --sweep`.
-fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64) -> CmdResult {
+fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, skip_ramp: f64) -> CmdResult {
     std::fs::create_dir_all(out)
         .map_err(|e| format!("cannot create the folder '{}': {e}", out.display()))?;
     let mut rows = Vec::new();
     let mut curves = Vec::new();
     let mut skipped = 0usize;
     for dir in dirs {
-        match sweep_run(dir, h_sep) {
+        match sweep_run(dir, h_sep, skip_ramp) {
             Ok((row, series)) => {
                 rows.push(row);
                 curves.push(series);

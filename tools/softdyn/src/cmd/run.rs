@@ -8,6 +8,7 @@ use crate::output::{BoxError, num, print_stdout};
 use crate::scene_args::{
     NumericsFlags, PhysicsFlags, ProtocolFlags, SceneFile, overrides, print_warnings,
 };
+use softdyn_analysis::DeltaOptions;
 use softdyn_experiment::shear::files;
 use softdyn_scene::{Scene, Snapshot};
 use std::fmt::Write as _;
@@ -104,7 +105,13 @@ pub fn run(args: &Args) -> CmdResult {
 
     print_stdout("\n[3/3] analyze\n")?;
     let t_analyze = Instant::now();
-    let done = analyze_run(&run_dir, None, &run_dir.join(ANALYSIS), true)?;
+    let done = analyze_run(
+        &run_dir,
+        None,
+        DeltaOptions::default().skip_ramp,
+        &run_dir.join(ANALYSIS),
+        true,
+    )?;
     let analyze_wall = t_analyze.elapsed().as_secs_f64();
     print_stdout(&super::analyze::report(
         &done.series,
