@@ -52,7 +52,7 @@ fn plot(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     let opts = PlotOptions {
         width: 1100,
         height: 750,
-        title: Some("Relative error of Delta against wall time (N = 150, 2-core box)".into()),
+        title: Some("Relative error of Delta against wall time (2-core box; N = 150 unless the file says n1000)".into()),
     };
     loglog_scatter_figure(
         &groups,

@@ -58,8 +58,8 @@ pub struct OverlayCurve<'a> {
     pub label: &'a str,
     /// The run's series.
     pub series: &'a Series,
-    /// The run's state: when given for any curve, flowing runs are red and the others black,
-    /// as in the paper's Fig. 4; otherwise each curve gets its own colour.
+    /// The run's state: when the curves' states differ, flowing runs are red and the others
+    /// black, as in the paper's Fig. 4; otherwise each curve gets its own colour.
     pub state: Option<State>,
 }
 
@@ -352,7 +352,9 @@ pub fn gamma_overlay_figure(
             message: "no curve with two rows or more to draw".to_string(),
         });
     }
-    let by_state = curves.iter().any(|c| c.state.is_some());
+    // Colour by state (the paper's Fig. 4) only when the states differ; curves of one state
+    // (Fig. 2a: all flowing) get a colour each.
+    let by_state = curves.iter().any(|c| c.state != curves[0].state);
     let mut tmax = f64::NEG_INFINITY;
     let (mut gmin, mut gmax) = (0.0f64, f64::NEG_INFINITY);
     let mut tmin = 0.0f64;
@@ -414,10 +416,16 @@ pub fn gamma_overlay_figure(
                 });
             // Name the curve at its end, as the paper's letters A-G do.
             if let Some((te, ge)) = end {
+                // Left of the end point, unless that would leave the plot on the left.
+                let anchor = if te - tmin < 0.3 * (tmax - tmin) {
+                    HPos::Left
+                } else {
+                    HPos::Right
+                };
                 let style = ("sans-serif", fs(opts, 16.0))
                     .into_font()
                     .color(&colour)
-                    .pos(Pos::new(HPos::Right, VPos::Bottom));
+                    .pos(Pos::new(anchor, VPos::Bottom));
                 chart
                     .draw_series(std::iter::once(Text::new(
                         c.label.to_string(),
@@ -429,7 +437,8 @@ pub fn gamma_overlay_figure(
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            // Rising curves leave the lower right empty (under the slowest one).
+            .position(SeriesLabelPosition::LowerRight)
             .label_font(("sans-serif", fs(opts, 16.0)))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)

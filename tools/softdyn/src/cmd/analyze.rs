@@ -394,10 +394,26 @@ fn b_text(fit: &BFit) -> String {
     s
 }
 
-/// The legend text of a run in gamma_overlay.png: its name only, as
-/// [`gamma_overlay_figure`] adds the state itself.
-fn overlay_label(row: &SweepRow) -> String {
-    row.run.clone()
+/// The legend texts of the runs in gamma_overlay.png: each run's name without the
+/// `_`-separated parts that every run shares (`h0-0.1_tau-0.5_seed-1` and
+/// `h0-1e-3_tau-0.5_seed-1` become `h0-0.1` and `h0-1e-3`), so that the curves are told apart
+/// by what differs; the whole name when nothing is shared or nothing is left. The state is not in the label, as
+/// [`gamma_overlay_figure`] adds it itself.
+fn overlay_labels(rows: &[SweepRow]) -> Vec<String> {
+    let parts: Vec<Vec<&str>> = rows.iter().map(|r| r.run.split('_').collect()).collect();
+    let shared = |p: &str| rows.len() > 1 && parts.iter().all(|q| q.contains(&p));
+    parts
+        .iter()
+        .zip(rows)
+        .map(|(p, r)| {
+            let own: Vec<&str> = p.iter().copied().filter(|x| !shared(x)).collect();
+            if own.is_empty() || own.len() == p.len() {
+                r.run.clone()
+            } else {
+                own.join(" ")
+            }
+        })
+        .collect()
 }
 
 /// `softdyn analyze --sweep`.
@@ -480,7 +496,7 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, skip_ramp: f64) -
         } else {
             let _ = writeln!(s, "delta_vs_h0.png not drawn: no flowing run");
         }
-        let labels: Vec<String> = rows.iter().map(overlay_label).collect();
+        let labels = overlay_labels(&rows);
         let overlay: Vec<OverlayCurve<'_>> = rows
             .iter()
             .zip(&curves)
@@ -521,7 +537,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn overlay_label_leaves_the_state_to_the_figure() {
+    fn overlay_labels_keep_what_differs_and_leave_the_state_to_the_figure() {
         let p = RunParams {
             h0: 0.1,
             kappa: 1e-3,
@@ -530,15 +546,32 @@ mod tests {
             seed: 1,
         };
         let t_sep = t_sep_eq5(p.h0, p.kappa, 0.2).expect("t_sep");
+        let names = [
+            "h0-0.1_tau-0.5_beta-1_seed-1",
+            "h0-1e-3_tau-0.5_beta-1_seed-1",
+            "h0-1e-3_tau-0.2_beta-1_seed-1",
+        ];
         for (state, delta) in [
             (State::Flowing, Some(2.0)),
             (State::Arrested, None),
             (State::NoCreep, None),
         ] {
-            let row = SweepRow::new("runs/h0-0.1", p, state, delta, None, t_sep).expect("row");
-            let label = overlay_label(&row);
-            assert_eq!(label, "runs/h0-0.1");
-            assert!(!label.contains(state.as_str()), "{label}");
+            let rows: Vec<SweepRow> = names
+                .iter()
+                .map(|n| SweepRow::new(n, p, state, delta, None, t_sep).expect("row"))
+                .collect();
+            let labels = overlay_labels(&rows);
+            assert_eq!(
+                labels,
+                ["h0-0.1 tau-0.5", "h0-1e-3 tau-0.5", "h0-1e-3 tau-0.2"]
+            );
+            assert!(labels.iter().all(|l| !l.contains(state.as_str())));
+            // One run, or runs with the same name: the whole name.
+            assert_eq!(overlay_labels(&rows[..1]), [names[0]]);
+            assert_eq!(
+                overlay_labels(&[rows[0].clone(), rows[0].clone()]),
+                [names[0]; 2]
+            );
         }
     }
 }
