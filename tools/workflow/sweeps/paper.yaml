@@ -51,11 +51,11 @@ groups:
     figures: [gamma_overlay]
     figure_seeds: [1]
 # Per-job resources for a cluster (runtime in minutes, mem_mb in MB); --cores N locally ignores
-# runtime. Measured on a loaded 2-core box with the earlier trial preset (dt = t_M): a
-# packing of N = 1000 in ~200 s, shear at ~540 steps/s = ~17 s per t_St, so t_max = 400 t_St was
-# ~1.9 h; the measured `fast` preset (dt = 10 t_M, implicit contacts, about 1.5x the cost per
-# step) makes it about 8x cheaper, ~15 min. A shear job that runs out of time is resubmitted (profiles/slurm: retries) with twice
-# the runtime and resumes from its last checkpoint (every 10 t_St).
+# runtime. Measured with this file and seed 1 on the 2-core box (docs/results.md): a packing of
+# N = 1000 in 104-271 s of CPU, shear with `fast` at ~1.7 s of CPU per t_St, so the longest run
+# (t_max = 400 t_St) is ~11 min; the runtimes below leave a wide margin for slower nodes. A shear
+# job that runs out of time is resubmitted (profiles/slurm: retries) with twice the runtime and
+# resumes from its last checkpoint (every 10 t_St).
 resources:
   prepare: {runtime: 30, mem_mb: 1000}
   shear: {runtime: 240, mem_mb: 1000}
