@@ -6,8 +6,9 @@
 //! variant is `particle:contact:dt_over_tm:modes:skin[:ti]` (e.g. `gear:explicit:0.2:all:0.15`,
 //! or `verlet:implicit:20:all:0.15:0.4` for a heavier inertia `t_i = 0.4 t_St`); the first
 //! variant is the reference. In place of `N`, a packing file (`*.json`, from `softdyn prepare`
-//! or a sweep) is sheared as it is, with its own scene; `H0` must then match the file's. Prints and writes one CSV row per variant: Delta, state,
-//! the largest deviation of gamma(t) from the reference, steps, wall seconds.
+//! or a sweep) is sheared as it is, with its own scene; `H0` must then match the file's.
+//! Prints and writes one CSV row per variant: Delta, state, the largest deviation of gamma(t)
+//! from the reference, steps, wall seconds.
 
 use softdyn::analysis::{DeltaOptions, Series, analyze};
 use softdyn::experiment::shear::{ShearProtocol, ShearRun, files};
@@ -52,7 +53,11 @@ fn plot(args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
     let opts = PlotOptions {
         width: 1100,
         height: 750,
-        title: Some("Relative error of Delta against wall time (2-core box; N = 150 unless the file says n1000)".into()),
+        title: Some(
+            "Relative error of Delta against wall time (2-core box; N = 150 unless the file \
+             says n1000)"
+                .into(),
+        ),
     };
     loglog_scatter_figure(
         &groups,
@@ -72,16 +77,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if args.len() < 6 {
         return Err("usage: accuracy N H0 TAU T_MAX OUT.csv VARIANT...".into());
     }
-    let from_file = args[0].ends_with(".json");
     let h0: f64 = args[1].parse()?;
     let tau: f64 = args[2].parse()?;
     let t_max: f64 = args[3].parse()?;
     let out = &args[4];
-    let loaded = if from_file {
-        Some(Snapshot::read(&args[0])?)
-    } else {
-        None
-    };
+    let loaded = args[0]
+        .ends_with(".json")
+        .then(|| Snapshot::read(&args[0]))
+        .transpose()?;
     let mut base = match &loaded {
         Some(snap) => {
             if (snap.scene.material.h0 - h0).abs() > 1e-12 * h0 {

@@ -37,11 +37,12 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///       series.csv (the light results of data/results/) is taken with its analysis as it is,
 ///       and left out of gamma_overlay.png only.
 ///
-/// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped; one straight
-/// line is fitted to the creep phase and one to the flow phase, the breakpoint chosen by least
-/// squares over all candidates; Delta is their intersection, measured from t = 0. A run whose
-/// strain saturates below 100 % is "arrested", one that one line fits as well as two is
-/// "no-creep"; neither has a Delta. Quality good/poor with the reasons (docs/parts/analysis.md).
+/// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped;
+/// one straight line is fitted to the creep phase and one to the flow phase, the breakpoint
+/// chosen by least squares over all candidates; Delta is their intersection, measured from
+/// t = 0. A run whose strain saturates below 100 % is "arrested", one that one line fits as well
+/// as two is "no-creep"; neither has a Delta. Quality good/poor with the reasons
+/// (docs/parts/analysis.md).
 ///
 /// Units: t and Delta in t_St = 3 pi eta / P, h0 and h_sep in d, tau in P.
 #[derive(Debug, clap::Args)]
@@ -397,8 +398,8 @@ fn b_text(fit: &BFit) -> String {
 /// The legend texts of the runs in gamma_overlay.png: each run's name without the
 /// `_`-separated parts that every run shares (`h0-0.1_tau-0.5_seed-1` and
 /// `h0-1e-3_tau-0.5_seed-1` become `h0-0.1` and `h0-1e-3`), so that the curves are told apart
-/// by what differs; the whole name when nothing is shared or nothing is left. The state is not in the label, as
-/// [`gamma_overlay_figure`] adds it itself.
+/// by what differs; the whole name when nothing is shared or nothing is left. The state is not
+/// in the label, as [`gamma_overlay_figure`] adds it itself.
 fn overlay_labels(rows: &[SweepRow]) -> Vec<String> {
     let parts: Vec<Vec<&str>> = rows.iter().map(|r| r.run.split('_').collect()).collect();
     let shared = |p: &str| rows.len() > 1 && parts.iter().all(|q| q.contains(&p));
