@@ -6,7 +6,10 @@
 //!    `tau(t) = tau_f (1 - exp(-t / (beta t_St)))` and the elastic strain follows it, so only the
 //!    rows with `t > t_skip = skip_ramp * beta` (t_St) are analysed (the *window*). With the default
 //!    `skip_ramp = 3`, tau is within `exp(-3) = 5 %` of `tau_f` there. Delta is still measured from
-//!    `t = 0`, the start of the ramp, as in the paper.
+//!    `t = 0`, the start of the ramp, as in the paper. With `max_strain = Some(g)` the window also
+//!    ends at the last row before `gamma` first exceeds `g` (default `None`: the whole run, which
+//!    for a flowing run ends at the shear's `stop_strain`); the creep line is the same either way,
+//!    but a flow line that bends upwards gives a Delta that grows with the fitted flow strain.
 //! 2. **Arrested?** Fit a line to the first and to the last `rate_window` fraction of the window
 //!    (at least `min_points` rows each): the early rate `r_e` and the late rate `r_l`. The run is
 //!    `arrested` when the strain at the end (late line at `t_end`) is below `arrest_max_strain`
@@ -52,6 +55,9 @@ pub struct DeltaOptions {
     pub beta: f64,
     /// Rows with `t <= skip_ramp * beta` are skipped (elastic jump and ramp). Default 3.
     pub skip_ramp: f64,
+    /// The window ends before the first row with `gamma > max_strain` (1 = 100 %); `None`: the
+    /// whole run. Default `None`.
+    pub max_strain: Option<f64>,
     /// Fewest rows in each fitted line (at least 3). Default 10.
     pub min_points: usize,
     /// Fraction of the window used for the early and late rates, in (0, 0.5]. Default 0.2.
@@ -77,6 +83,7 @@ impl Default for DeltaOptions {
         DeltaOptions {
             beta: 1.0,
             skip_ramp: 3.0,
+            max_strain: None,
             min_points: 10,
             rate_window: 0.2,
             arrest_max_strain: 1.0,
@@ -114,6 +121,11 @@ impl DeltaOptions {
         }
         if !(o.skip_ramp.is_finite() && o.skip_ramp >= 0.0) {
             return bad("skip_ramp", o.skip_ramp, "must be finite and >= 0");
+        }
+        if let Some(g) = o.max_strain
+            && !(g.is_finite() && g > 0.0)
+        {
+            return bad("max_strain", g, "must be finite and > 0");
         }
         if o.min_points < 3 {
             return bad("min_points", o.min_points as f64, "must be >= 3");
@@ -292,7 +304,14 @@ pub fn analyze(series: &Series, options: &DeltaOptions) -> Result<Analysis, Anal
     let (t_all, g_all) = (&series.t[..], &series.gamma[..]);
     let t_skip = o.skip_ramp * o.beta;
     let first = t_all.partition_point(|&t| t <= t_skip);
-    let (t, g) = (&t_all[first..], &g_all[first..]);
+    // The window ends before the first row past `max_strain` (the whole run without one).
+    let end = o.max_strain.map_or(t_all.len(), |cap| {
+        g_all[first..]
+            .iter()
+            .position(|&g| g > cap)
+            .map_or(t_all.len(), |i| first + i)
+    });
+    let (t, g) = (&t_all[first..end], &g_all[first..end]);
     let n = t.len();
     let m = o.min_points;
     let too_short = || AnalysisError::TooShort {

@@ -127,7 +127,7 @@ pub enum AnalysisError {
     TooShort {
         /// Rows in the whole series.
         rows: usize,
-        /// Rows after the skipped ramp (`t > skip_ramp * beta`).
+        /// Rows in the fit window (`t > skip_ramp * beta`, before any `max_strain` cut).
         usable: usize,
         /// Rows needed (`2 * min_points`).
         needed: usize,
@@ -271,7 +271,7 @@ impl fmt::Display for AnalysisError {
                 t_skip,
             } => write!(
                 f,
-                "series too short: {rows} rows, {usable} after the ramp (t > {t_skip}), \
+                "series too short: {rows} rows, {usable} in the fit window (t > {t_skip}, up to any max_strain), \
                  {needed} needed to fit a creep line and a flow line"
             ),
             InvalidOption {

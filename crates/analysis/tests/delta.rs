@@ -182,6 +182,66 @@ fn weak_acceleration_is_flowing_but_flagged_poor() {
 }
 
 #[test]
+fn max_strain_ends_the_window_before_the_first_row_past_it() {
+    // Straight creep and flow lines: the cut changes the window, not Delta.
+    let c = curve(25.0, 10.0, 2e-4, 1.0, 3);
+    let s = c.series().unwrap();
+    let whole = run(&c);
+    for cap in [0.3, 0.6] {
+        let o = DeltaOptions {
+            max_strain: Some(cap),
+            ..DeltaOptions::with_beta(c.beta)
+        };
+        let a = analyze(&s, &o).unwrap();
+        let last = s.t.iter().position(|&t| t == a.window.t_end).unwrap();
+        assert!(s.gamma[last] <= cap && s.gamma[last + 1] > cap, "cap {cap}");
+        assert!(s.gamma[..=last].iter().all(|&g| g <= cap));
+        assert!(a.window.rows < whole.window.rows);
+        assert_eq!(a.window.rows_total, s.len());
+        assert_eq!(a.state, State::Flowing, "{:?}", a.reasons);
+        let d = a.delta.unwrap();
+        assert!((d - 25.0).abs() < 0.02 * 25.0, "cap {cap}: Delta {d}");
+    }
+    // A cap above the whole run's strain is the whole run.
+    let o = DeltaOptions {
+        max_strain: Some(10.0),
+        ..DeltaOptions::with_beta(c.beta)
+    };
+    assert_eq!(analyze(&s, &o).unwrap().delta, whole.delta);
+}
+
+#[test]
+fn accelerating_flow_gives_a_delta_that_grows_with_the_fitted_strain() {
+    // Creep at 2e-3 / t_St to t = 20, then a flow whose rate keeps growing (0.01 + 4e-4 (t - 20)):
+    // the soft knee of the N = 1000 runs. The longer the flow line, the steeper it is and the
+    // later it meets the creep line; cutting at a strain makes Delta a property of that strain.
+    let t: Vec<f64> = (0..=4000).map(|i| i as f64 * 0.02).collect();
+    let gamma: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            let x = (t - 20.0).max(0.0);
+            0.02 + 2e-3 * t + 8e-3 * x + 2e-4 * x * x
+        })
+        .collect();
+    let s = Series::from_columns("accelerating", t, gamma).unwrap();
+    let delta = |cap: Option<f64>| {
+        let o = DeltaOptions {
+            max_strain: cap,
+            ..DeltaOptions::default()
+        };
+        let a = analyze(&s, &o).unwrap();
+        assert_eq!(a.state, State::Flowing, "{cap:?}: {:?}", a.reasons);
+        a.delta.unwrap()
+    };
+    let (d_half, d_one, d_all) = (delta(Some(0.5)), delta(Some(1.0)), delta(None));
+    assert!(d_half < d_one && d_one < d_all, "{d_half} {d_one} {d_all}");
+    assert!(
+        d_half > 20.0,
+        "the intersection lies after the true onset: {d_half}"
+    );
+}
+
+#[test]
 fn transition_before_the_skipped_ramp_end_is_not_a_delta() {
     // Delta = 2 < t_skip = 3: what is left after the ramp is one straight line.
     let c = CreepFlowCurve {
@@ -267,6 +327,20 @@ fn bad_options_are_errors() {
                 ..DeltaOptions::default()
             },
             "rate_window",
+        ),
+        (
+            DeltaOptions {
+                max_strain: Some(0.0),
+                ..DeltaOptions::default()
+            },
+            "max_strain",
+        ),
+        (
+            DeltaOptions {
+                max_strain: Some(f64::NAN),
+                ..DeltaOptions::default()
+            },
+            "max_strain",
         ),
         (
             DeltaOptions {

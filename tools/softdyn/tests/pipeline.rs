@@ -506,6 +506,50 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
     assert!(bytes.starts_with(b"\x89PNG"));
     assert!(!dir.join("light-out/gamma_overlay.png").exists());
     assert!(text.contains("gamma_overlay.png not drawn"), "{text}");
+
+    // --max-strain: the sweep redoes every analysis with the fit cut at that strain; with
+    // straight creep and flow lines, b is unchanged. Light results cannot be redone: a warning.
+    let mut args = vec!["analyze", "--sweep"];
+    let names: Vec<String> = [2e-3, 5e-3, 2e-2, 5e-2]
+        .iter()
+        .map(|h0| format!("runs/h0-{h0}"))
+        .collect();
+    args.extend(names.iter().map(String::as_str));
+    args.extend(["--max-strain", "0.15", "--out", "cut"]);
+    let text = ok(&dir, &args);
+    let b = number_after(&text, "b =");
+    assert!((b - b_true).abs() < 0.02 * b_true, "b = {b}:\n{text}");
+    for name in &names {
+        let a = read_json(&dir.join(name).join("analysis.json"));
+        assert_eq!(a["options"]["max_strain"], 0.15, "{name}");
+        let series = softdyn_analysis::Series::from_path(&dir.join(name).join("series.csv"))
+            .expect("series");
+        let t_end = a["window"]["t_end"].as_f64().expect("t_end");
+        let last = series
+            .t
+            .iter()
+            .position(|&t| t == t_end)
+            .expect("t_end row");
+        assert!(
+            series.gamma[last] <= 0.15 && series.gamma[last + 1] > 0.15,
+            "{name}"
+        );
+    }
+    let out = softdyn(
+        &dir,
+        &[
+            "analyze",
+            "--sweep",
+            "light/h0-0.002",
+            "--max-strain",
+            "0.15",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("made with other options"), "{err}");
+    let err = fails(&dir, &["analyze", "runs/h0-0.002", "--max-strain", "-1"]);
+    assert!(err.contains("max_strain"), "{err}");
 }
 
 /// Asserts that a resumed run wrote the same bytes as the uninterrupted one: series.csv and

@@ -37,7 +37,8 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///       series.csv (the light results of data/results/) is taken with its analysis as it is,
 ///       and left out of gamma_overlay.png only.
 ///
-/// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped;
+/// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped,
+/// and with --max-strain those from the first one past that strain on;
 /// one straight line is fitted to the creep phase and one to the flow phase, the breakpoint
 /// chosen by least squares over all candidates; Delta is their intersection, measured from
 /// t = 0. A run whose strain saturates below 100 % is "arrested", one that one line fits as well
@@ -91,14 +92,29 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub skip_ramp: f64,
+    /// The fit ends before the first row with strain gamma > GAMMA (1 = 100 %); default: the
+    /// whole run. Delta then compares runs at the same flow strain, which matters where the flow
+    /// keeps accelerating (docs/results.md); with --sweep, a stored analysis made with another
+    /// value is redone.
+    #[arg(long, value_name = "GAMMA", allow_hyphen_values = true)]
+    pub max_strain: Option<f64>,
 }
 
-/// The Delta options of a run with ramp time `beta` and the `--skip-ramp` of the command line.
-fn delta_options(beta: f64, skip_ramp: f64) -> DeltaOptions {
-    DeltaOptions {
-        skip_ramp,
-        ..DeltaOptions::with_beta(beta)
+impl Args {
+    /// The Delta options of the command line (`--skip-ramp`, `--max-strain`), the ramp time
+    /// beta still the default: [`with_beta`] sets each run's own.
+    fn fit_options(&self) -> DeltaOptions {
+        DeltaOptions {
+            skip_ramp: self.skip_ramp,
+            max_strain: self.max_strain,
+            ..DeltaOptions::default()
+        }
     }
+}
+
+/// `base` with the ramp time `beta` (t_St) of one run.
+fn with_beta(base: &DeltaOptions, beta: f64) -> DeltaOptions {
+    DeltaOptions { beta, ..*base }
 }
 
 /// Runs `softdyn analyze`.
@@ -109,7 +125,7 @@ pub fn run(args: &Args) -> CmdResult {
     if let Some(path) = &args.series {
         let beta = args.beta.unwrap_or(1.0);
         let series = Series::from_path(path)?;
-        let analysis = analyze(&series, &delta_options(beta, args.skip_ramp))?;
+        let analysis = analyze(&series, &with_beta(&args.fit_options(), beta))?;
         let mut written = Vec::new();
         if let Some(out) = &args.out {
             analysis.write_json(out)?;
@@ -133,7 +149,7 @@ pub fn run(args: &Args) -> CmdResult {
     }
     if args.sweep {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
-        return sweep(&args.runs, &out, args.plot, args.h_sep, args.skip_ramp);
+        return sweep(&args.runs, &out, args.plot, args.h_sep, &args.fit_options());
     }
     if args.runs.len() > 1 {
         return Err(format!(
@@ -144,7 +160,7 @@ pub fn run(args: &Args) -> CmdResult {
     }
     let dir = &args.runs[0];
     let out = args.out.clone().unwrap_or_else(|| dir.join(ANALYSIS));
-    let done = analyze_run(dir, args.beta, args.skip_ramp, &out, args.plot)?;
+    let done = analyze_run(dir, args.beta, &args.fit_options(), &out, args.plot)?;
     Ok(report(
         &done.series,
         &done.analysis,
@@ -166,13 +182,12 @@ pub struct RunAnalysis {
     pub written: Vec<PathBuf>,
 }
 
-/// Analyses the run in `dir` (beta from its run.json unless `beta` is given; rows with
-/// `t <= skip_ramp * beta` left out), writes the analysis to `out` and, with `plot`, gamma.png
-/// beside it.
+/// Analyses the run in `dir` with the options `base` (beta from its run.json unless `beta` is
+/// given), writes the analysis to `out` and, with `plot`, gamma.png beside it.
 pub fn analyze_run(
     dir: &Path,
     beta: Option<f64>,
-    skip_ramp: f64,
+    base: &DeltaOptions,
     out: &Path,
     plot: bool,
 ) -> Result<RunAnalysis, BoxError> {
@@ -188,7 +203,7 @@ pub fn analyze_run(
     };
     let beta = beta.unwrap_or_else(|| record.as_ref().map_or(1.0, |r| r.protocol.beta));
     let series = Series::from_path(&dir.join(files::SERIES))?;
-    let analysis = analyze(&series, &delta_options(beta, skip_ramp))?;
+    let analysis = analyze(&series, &with_beta(base, beta))?;
     analysis.write_json(out)?;
     let mut written = vec![out.to_path_buf()];
     if plot {
@@ -241,6 +256,13 @@ pub fn report(
         num(w.t_skip),
         a.options.skip_ramp
     );
+    if let Some(cap) = a.options.max_strain {
+        let _ = writeln!(
+            s,
+            "fit window   ends before the first row with gamma > {} (--max-strain)",
+            num(cap)
+        );
+    }
     let state_note = match a.state {
         State::Flowing => String::new(),
         State::Arrested => format!(
@@ -328,17 +350,27 @@ fn run_name(dir: &Path) -> String {
 fn sweep_run(
     dir: &Path,
     h_sep: f64,
-    skip_ramp: f64,
+    base: &DeltaOptions,
 ) -> Result<(SweepRow, Option<Series>), BoxError> {
     let record = read_record(dir)?;
     let series_path = dir.join(files::SERIES);
     let path = dir.join(ANALYSIS);
     let (analysis, series) = if !series_path.exists() && path.is_file() {
-        (Analysis::read_json(&path)?, None)
+        let a = Analysis::read_json(&path)?;
+        if with_beta(base, a.options.beta) != a.options {
+            warn(&format!(
+                "{}: its analysis.json was made with other options (skip_ramp {}, max_strain {}) and \
+                 there is no series.csv to redo it: used as it is",
+                dir.display(),
+                a.options.skip_ramp,
+                a.options.max_strain.map_or("none".to_owned(), num)
+            ));
+        }
+        (a, None)
     } else {
         let series = Series::from_path(&series_path)?;
         // An analysis is reused only when it is of the series as it is now, with these options.
-        let options = delta_options(record.protocol.beta, skip_ramp);
+        let options = with_beta(base, record.protocol.beta);
         let cached = Analysis::read_json(&path)
             .ok()
             .filter(|a| a.window.rows_total == series.len() && a.options == options);
@@ -418,14 +450,14 @@ fn overlay_labels(rows: &[SweepRow]) -> Vec<String> {
 }
 
 /// `softdyn analyze --sweep`.
-fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, skip_ramp: f64) -> CmdResult {
+fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptions) -> CmdResult {
     std::fs::create_dir_all(out)
         .map_err(|e| format!("cannot create the folder '{}': {e}", out.display()))?;
     let mut rows = Vec::new();
     let mut curves = Vec::new();
     let mut skipped = 0usize;
     for dir in dirs {
-        match sweep_run(dir, h_sep, skip_ramp) {
+        match sweep_run(dir, h_sep, base) {
             Ok((row, series)) => {
                 rows.push(row);
                 curves.push(series);

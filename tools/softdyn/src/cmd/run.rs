@@ -108,7 +108,7 @@ pub fn run(args: &Args) -> CmdResult {
     let done = analyze_run(
         &run_dir,
         None,
-        DeltaOptions::default().skip_ramp,
+        &DeltaOptions::default(),
         &run_dir.join(ANALYSIS),
         true,
     )?;
