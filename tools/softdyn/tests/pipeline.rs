@@ -550,6 +550,34 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
     assert!(err.contains("made with other options"), "{err}");
     let err = fails(&dir, &["analyze", "runs/h0-0.002", "--max-strain", "-1"]);
     assert!(err.contains("max_strain"), "{err}");
+
+    // Seeds: one run per h0 gives no per-h0 table; two seeds at h0 = 2e-3 give their mean and
+    // sample standard deviation (Delta = 3 t_sep and 4 t_sep: mean 3.5 t_sep, sd t_sep / sqrt 2).
+    assert!(!text.contains("per h0"), "{text}");
+    let t_sep = softdyn_analysis::t_sep_eq5(2e-3, kappa, 0.2).expect("t_sep");
+    synthetic_run(&dir.join("runs/h0-0.002-b"), &scene, 2e-3, 4.0 * t_sep, 7);
+    let text = ok(
+        &dir,
+        &[
+            "analyze",
+            "--sweep",
+            "runs/h0-0.002",
+            "runs/h0-0.002-b",
+            "--out",
+            "seeds",
+        ],
+    );
+    let table = text.split("per h0").nth(1).expect("a per-h0 table");
+    assert!(table.contains("2 / 2"), "{text}");
+    let mean = number_after(table, "2 / 2");
+    assert!(
+        (mean - 3.5 * t_sep).abs() < 0.05 * t_sep,
+        "mean {mean}:\n{text}"
+    );
+    let row = table.split("2 / 2").nth(1).expect("the h0 = 2e-3 row");
+    let sd = number_after(row, "±");
+    let sd_true = t_sep / 2f64.sqrt();
+    assert!((sd - sd_true).abs() < 0.1 * sd_true, "sd {sd}:\n{text}");
 }
 
 /// Asserts that a resumed run wrote the same bytes as the uninterrupted one: series.csv and

@@ -9,7 +9,7 @@ use softdyn_analysis::plot::{
 };
 use softdyn_analysis::{
     Analysis, BFit, DeltaOptions, FitLine, RunParams, Series, State, SweepRow, analyze, fit_b,
-    t_sep_eq5, write_sweep_csv,
+    group_by_h0, t_sep_eq5, write_sweep_csv,
 };
 use softdyn_experiment::shear::{RunRecord, files};
 use std::fmt::Write as _;
@@ -449,6 +449,54 @@ fn overlay_labels(rows: &[SweepRow]) -> Vec<String> {
         .collect()
 }
 
+/// The spread over seeds at each h0 (mean ± sample standard deviation of Delta over the flowing
+/// runs, their range, and `3 t_sep`, the paper's curve), when some h0 has several runs and all
+/// runs share tau, beta and kappa (otherwise a group would mix them); empty otherwise.
+fn seed_statistics(rows: &[SweepRow]) -> String {
+    let r0 = &rows[0];
+    let shared = rows
+        .iter()
+        .all(|r| r.tau == r0.tau && r.beta == r0.beta && r.kappa == r0.kappa);
+    let groups = group_by_h0(rows);
+    if !shared || groups.iter().all(|g| g.runs < 2) {
+        return String::new();
+    }
+    let mut s = format!(
+        "spread over seeds per h0 (tau {}, beta {}; Delta over the flowing runs, t_St):\n\
+         {:>9} {:>9} {:>22} {:>20} {:>9} {:>9}\n",
+        num(r0.tau),
+        num(r0.beta),
+        "h0",
+        "flowing",
+        "Delta mean ± sd",
+        "range",
+        "3 t_sep",
+        "Delta/t"
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
+    for g in &groups {
+        let mean_sd = match (g.delta_mean, g.delta_std) {
+            (Some(m), Some(sd)) => format!("{} ± {}", num(m), num(sd)),
+            (m, _) => opt(m),
+        };
+        let range = match (g.delta_min, g.delta_max) {
+            (Some(lo), Some(hi)) => format!("[{}, {}]", num(lo), num(hi)),
+            _ => "-".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "{:>9} {:>9} {:>22} {:>20} {:>9} {:>9}",
+            num(g.key),
+            format!("{} / {}", g.flowing, g.runs),
+            mean_sd,
+            range,
+            num(3.0 * g.t_sep_eq5),
+            opt(g.ratio_mean)
+        );
+    }
+    s
+}
+
 /// `softdyn analyze --sweep`.
 fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptions) -> CmdResult {
     std::fs::create_dir_all(out)
@@ -500,6 +548,7 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptio
     if skipped > 0 {
         let _ = writeln!(s, "{skipped} run folder(s) skipped (see the warnings)");
     }
+    s.push_str(&seed_statistics(&rows));
     let fit = fit_b(&rows);
     match &fit {
         Ok(f) => {
