@@ -695,6 +695,28 @@ pub fn delta_vs_h0_figure(
     })
 }
 
+/// The marker shapes of [`loglog_scatter_figure`], used in turn once the colours run out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// A filled circle (the first `colours` groups).
+    Circle,
+    /// A filled triangle (the next `colours`).
+    Triangle,
+    /// A cross (the next `colours`; then circles again).
+    Cross,
+}
+
+/// The marker of group `k` when `colours` colours are cycled: the colour repeats every
+/// `colours` groups, the shape changes then, so that groups up to `3 colours` apart are told
+/// apart.
+pub fn scatter_marker(k: usize, colours: usize) -> Marker {
+    match (k / colours.max(1)) % 3 {
+        0 => Marker::Circle,
+        1 => Marker::Triangle,
+        _ => Marker::Cross,
+    }
+}
+
 /// One group of points of [`loglog_scatter_figure`] (one colour, one legend entry).
 #[derive(Debug, Clone)]
 pub struct ScatterGroup {
@@ -764,18 +786,32 @@ pub fn loglog_scatter_figure(
             .draw()
             .map_err(perr)?;
         for (k, g) in groups.iter().enumerate() {
-            let c = palette[k % palette.len()];
+            // Colours first, then the marker: group k and k + 7 differ in shape.
+            let (c, shape) = (palette[k % palette.len()], scatter_marker(k, palette.len()));
             let pts: Vec<(f64, f64)> = g
                 .points
                 .iter()
                 .copied()
                 .filter(|&(x, y)| x > 0.0 && y > 0.0 && x.is_finite() && y.is_finite())
                 .collect();
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
-                .map_err(perr)?
-                .label(g.label.clone())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
+            let label = g.label.clone();
+            match shape {
+                Marker::Circle => chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 6, c.filled())))
+                    .map_err(perr)?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled())),
+                Marker::Triangle => chart
+                    .draw_series(pts.iter().map(|&p| TriangleMarker::new(p, 8, c.filled())))
+                    .map_err(perr)?
+                    .label(label)
+                    .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 8, c.filled())),
+                Marker::Cross => chart
+                    .draw_series(pts.iter().map(|&p| Cross::new(p, 6, c.stroke_width(3))))
+                    .map_err(perr)?
+                    .label(label)
+                    .legend(move |(x, y)| Cross::new((x + 10, y), 6, c.stroke_width(3))),
+            };
         }
         chart
             .configure_series_labels()

@@ -342,5 +342,29 @@ fn a_loglog_scatter_is_a_png_of_the_requested_size_and_refuses_no_points() {
         points: vec![(0.0, 1.0)],
     }];
     assert!(loglog_scatter_figure(&empty, "x", "y", &dir.join("e.png"), &opts).is_err());
+    // 18 groups (the accuracy plot's) with every marker shape are drawn too.
+    let many: Vec<ScatterGroup> = (0..18)
+        .map(|k| ScatterGroup {
+            label: format!("g{k}"),
+            points: vec![(1.0 + k as f64, 1e-3 * (1.0 + k as f64))],
+        })
+        .collect();
+    loglog_scatter_figure(&many, "x", "y", &dir.join("m.png"), &opts).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn scatter_groups_up_to_three_palettes_apart_differ_in_colour_or_marker() {
+    use softdyn_analysis::plot::{Marker, scatter_marker};
+    let colours = 7;
+    let looks: Vec<(usize, Marker)> = (0..3 * colours)
+        .map(|k| (k % colours, scatter_marker(k, colours)))
+        .collect();
+    for (i, a) in looks.iter().enumerate() {
+        for b in &looks[i + 1..] {
+            assert_ne!(a, b, "two groups look alike");
+        }
+    }
+    assert_eq!(scatter_marker(0, colours), Marker::Circle);
+    assert_eq!(scatter_marker(3 * colours, colours), Marker::Circle);
 }
