@@ -51,9 +51,9 @@ groups:
     figures: [gamma_overlay]
     figure_seeds: [1]
 # Per-job resources for a cluster (runtime in minutes, mem_mb in MB); --cores N locally ignores
-# runtime. Measured with this file and seed 1 on the 2-core box (docs/results.md): a packing of
-# N = 1000 in 104-271 s of CPU, shear with `fast` at ~1.7 s of CPU per t_St, so the longest run
-# (t_max = 400 t_St) is ~11 min; the runtimes below leave a wide margin for slower nodes. A shear
+# runtime. Measured with this file (3 seeds) on the 2-core box (docs/results.md): a packing of
+# N = 1000 in 73-271 s of CPU, shear with `fast` at ~1.7 s of CPU per t_St, so the longest run
+# (t_max = 400 t_St) is 10-13 min; the runtimes below leave a wide margin for slower nodes. A shear
 # job that runs out of time is resubmitted (profiles/slurm: retries) with twice the runtime and
 # resumes from its last checkpoint (every 10 t_St).
 resources:
