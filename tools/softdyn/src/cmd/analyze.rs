@@ -112,6 +112,11 @@ impl Args {
     }
 }
 
+/// A number as [`num`] prints it, or `-` for none.
+fn num_or_dash(x: Option<f64>) -> String {
+    x.map_or("-".to_owned(), num)
+}
+
 /// `base` with the ramp time `beta` (t_St) of one run.
 fn with_beta(base: &DeltaOptions, beta: f64) -> DeltaOptions {
     DeltaOptions { beta, ..*base }
@@ -293,13 +298,12 @@ pub fn report(
         };
         let _ = writeln!(s, "{label} {}", line_text(l));
     }
-    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
     let _ = writeln!(
         s,
         "fit          slope ratio {}, F = {}, rms {}; early rate {} / t_St, late rate {} / t_St, final strain {}",
-        opt(a.slope_ratio),
-        opt(a.f_statistic),
-        opt(a.total_rms),
+        num_or_dash(a.slope_ratio),
+        num_or_dash(a.f_statistic),
+        num_or_dash(a.total_rms),
         num(a.early_rate),
         num(a.late_rate),
         num(a.final_strain)
@@ -473,11 +477,10 @@ fn seed_statistics(rows: &[SweepRow]) -> String {
         "3 t_sep",
         "Delta/t"
     );
-    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
     for g in &groups {
         let mean_sd = match (g.delta_mean, g.delta_std) {
             (Some(m), Some(sd)) => format!("{} ± {}", num(m), num(sd)),
-            (m, _) => opt(m),
+            (m, _) => num_or_dash(m),
         };
         let range = match (g.delta_min, g.delta_max) {
             (Some(lo), Some(hi)) => format!("[{}, {}]", num(lo), num(hi)),
@@ -491,7 +494,7 @@ fn seed_statistics(rows: &[SweepRow]) -> String {
             mean_sd,
             range,
             num(3.0 * g.t_sep_eq5),
-            opt(g.ratio_mean)
+            num_or_dash(g.ratio_mean)
         );
     }
     s
@@ -528,7 +531,6 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptio
         "{:<32} {:>9} {:>9} {:>6} {:>5} {:>6} {:>9} {:>10} {:>9} {:>9}",
         "run", "h0", "kappa", "tau", "beta", "seed", "state", "Delta", "t_sep", "Delta/t"
     );
-    let opt = |x: Option<f64>| x.map_or("-".to_owned(), num);
     for r in &rows {
         let _ = writeln!(
             s,
@@ -540,9 +542,9 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptio
             num(r.beta),
             r.seed,
             r.state.as_str(),
-            opt(r.delta),
+            num_or_dash(r.delta),
             num(r.t_sep_eq5),
-            opt(r.ratio)
+            num_or_dash(r.ratio)
         );
     }
     if skipped > 0 {
