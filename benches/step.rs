@@ -9,7 +9,8 @@
 //! contact update, dt = 0.2 t_M, skin 0.1 d), cell under P = 1 with t_cell = 0.5 t_i.
 //! Each case with all modes (`FullModel`, sliding and rotation) and the normal mode alone
 //! (`NormalModel`), in rayon pools of 1 and 2 threads. Throughput = pairs within the cut-off
-//! (pair updates per step). Results: docs/parts/performance-integrator.md.
+//! (pair updates per step). Also the shear run's per-step tracking of the initially
+//! load-bearing pairs beside the step it follows. Results: docs/parts/performance-integrator.md.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -20,7 +21,10 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use softdyn::cell::{Cell, NeighbourParams};
 use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Scheme};
+use softdyn::experiment::Simulation;
+use softdyn::experiment::separation::SeparationTracker;
 use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
+use softdyn::scene::TrackedPairRecord;
 
 const CUTOFF: f64 = 0.25;
 const SKIN: f64 = 0.1;
@@ -107,6 +111,37 @@ fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
     group.finish();
 }
 
+/// The creep test's system at N = 1000 (the jittered FCC packing of the module docs) after 5
+/// steps: the cell at constant `P = 1` with `t_cell = t_i / 4`, the shear stress ramping to
+/// `tau = 0.5` with `beta = 1`, the given schemes and `dt = dt_over_tm t_M`.
+fn creep_system<M: ContactModel>(
+    model: M,
+    material: Material,
+    particle_scheme: ParticleScheme,
+    contact_scheme: Scheme,
+    dt_over_tm: f64,
+) -> System<M> {
+    let (p, cell) = fcc([5, 5, 10], 17);
+    let numerics = Numerics {
+        particle_scheme,
+        contact_scheme,
+        dt: dt_over_tm * material.maxwell_time(),
+        neighbours: NeighbourParams::new(CUTOFF, SKIN).unwrap(),
+        verify_list: false,
+    };
+    let drive = CellDrive {
+        pressure: Some(1.0),
+        shear: Some(ShearStress::Ramp {
+            tau_f: 0.5,
+            beta: 1.0,
+        }),
+        response_time: 0.25 * TI,
+    };
+    let mut s = System::new(model, p, cell, drive, numerics).unwrap();
+    s.run(5).unwrap();
+    s
+}
+
 /// One step of the creep experiment (issue 5): N = 1000, all modes, the cell driven at constant
 /// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics and the `fast`
 /// preset (Verlet, implicit contacts, `dt = 10 t_M`), 1 thread.
@@ -124,24 +159,8 @@ fn bench_shear(c: &mut Criterion, material: Material) {
         ("faithful", ParticleScheme::Gear, Scheme::Explicit, 0.2),
         ("fast", ParticleScheme::Verlet, Scheme::Implicit, 10.0),
     ] {
-        let (p, cell) = fcc([5, 5, 10], 17);
-        let numerics = Numerics {
-            particle_scheme,
-            contact_scheme,
-            dt: dt_over_tm * material.maxwell_time(),
-            neighbours: NeighbourParams::new(CUTOFF, SKIN).unwrap(),
-            verify_list: false,
-        };
-        let drive = CellDrive {
-            pressure: Some(1.0),
-            shear: Some(ShearStress::Ramp {
-                tau_f: 0.5,
-                beta: 1.0,
-            }),
-            response_time: 0.25 * TI,
-        };
-        let mut s = System::new(model, p, cell, drive, numerics).unwrap();
-        s.run(5).unwrap();
+        let s = creep_system(model, material, particle_scheme, contact_scheme, dt_over_tm);
+        let mut s = s;
         group.throughput(Throughput::Elements(s.observables().pairs as u64));
         group.bench_with_input(BenchmarkId::new(name, 1000), &1000, |b, _| {
             pool.install(|| b.iter(|| black_box(&mut s).step().unwrap()))
@@ -150,8 +169,52 @@ fn bench_shear(c: &mut Criterion, material: Material) {
     group.finish();
 }
 
+/// The per-step pass and the per-row count of the shear run's tracking of the initially
+/// load-bearing pairs (`softdyn_experiment::separation`), beside the step they follow: N = 1000,
+/// the `fast` preset, the normal model, 1 thread. `S0` is every pair within the cut-off (a
+/// worst case: a prepared packing has about 3.5 load-bearing pairs per particle, 60 % of them).
+fn bench_separation(c: &mut Criterion, material: Material) {
+    let mut group = c.benchmark_group("separation_tracker");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let model = NormalModel::new(material).unwrap();
+    let s = creep_system(
+        model,
+        material,
+        ParticleScheme::Verlet,
+        Scheme::Implicit,
+        10.0,
+    );
+    let mut sim = Simulation::Normal(s);
+    let all: Vec<TrackedPairRecord> = sim
+        .pairs()
+        .iter()
+        .map(|p| TrackedPairRecord {
+            i: p.id.i as usize,
+            j: p.id.j as usize,
+            max_gap: p.state.gap,
+        })
+        .collect();
+    let mut tracker = SeparationTracker::from_records(&sim, &all).unwrap();
+    group.throughput(Throughput::Elements(tracker.len() as u64));
+    group.bench_function("step_fast_normal_1000", |b| {
+        pool.install(|| b.iter(|| black_box(&mut sim).step().unwrap()))
+    });
+    group.bench_function("update_1000", |b| {
+        b.iter(|| black_box(&mut tracker).update(&sim))
+    });
+    group.bench_function("row_1000", |b| b.iter(|| black_box(&tracker).row(&sim)));
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let material = Material::reduced(1e-3, 2e-3, 8.0).unwrap();
+    bench_separation(c, material);
     bench_shear(c, material);
     bench_model(
         c,

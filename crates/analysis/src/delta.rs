@@ -36,8 +36,11 @@
 //!    line. This is an immediately flowing run, or, when the strain stays small, a run that is
 //!    still creeping when it ends (a reason says so: run it longer).
 
+use crate::dilation::{Dilation, dilation};
 use crate::error::{AnalysisError, io_err};
 use crate::linefit::{FitLine, best_two_lines, fit_line};
+use crate::opening::{PairOpening, pair_openings};
+use crate::rise::{RateRise, rate_rise};
 use crate::series::Series;
 use crate::util::atomic_write;
 use serde::{Deserialize, Serialize};
@@ -76,6 +79,9 @@ pub struct DeltaOptions {
     pub good_slope_ratio: f64,
     /// A `good` Delta needs each line to span this fraction of the window's duration. Default 0.05.
     pub min_phase_fraction: f64,
+    /// Width of the window over which the strain rate is smoothed for the rate-rise reading
+    /// ([`crate::rise`]), t_St. Default 2.
+    pub rise_smoothing: f64,
 }
 
 impl Default for DeltaOptions {
@@ -93,6 +99,7 @@ impl Default for DeltaOptions {
             min_f_statistic: 25.0,
             good_slope_ratio: 3.0,
             min_phase_fraction: 0.05,
+            rise_smoothing: 2.0,
         }
     }
 }
@@ -165,6 +172,9 @@ impl DeltaOptions {
                 o.min_phase_fraction,
                 "must be in [0, 0.5)",
             );
+        }
+        if !(o.rise_smoothing.is_finite() && o.rise_smoothing > 0.0) {
+            return bad("rise_smoothing", o.rise_smoothing, "must be finite and > 0");
         }
         Ok(())
     }
@@ -261,9 +271,48 @@ pub struct Analysis {
     pub late_rate: f64,
     /// The options used.
     pub options: DeltaOptions,
+    /// First time half of the pairs load-bearing at t = 0 had opened past `2 h0`, t_St (`None`:
+    /// never, or a series without the separation columns). See [`crate::opening`].
+    #[serde(default)]
+    pub t_open_half_2h0: Option<f64>,
+    /// The same past `10 h0`.
+    #[serde(default)]
+    pub t_open_half_10h0: Option<f64>,
+    /// The same past the interaction cut-off.
+    #[serde(default)]
+    pub t_open_half_cutoff: Option<f64>,
+    /// Each threshold's half-opening time with the strain then and its ratios to Delta and
+    /// `t_sep` (empty for a series without the separation columns).
+    #[serde(default)]
+    pub pair_openings: Vec<PairOpening>,
+    /// The separation time `t_sep` of Eq. (5) the ratios use, t_St (set by
+    /// [`Analysis::set_t_sep`] when the run's h0 and kappa are known).
+    #[serde(default)]
+    pub t_sep: Option<f64>,
+    /// The `h_sep` of that `t_sep`, d.
+    #[serde(default)]
+    pub h_sep: Option<f64>,
+    /// The strain-rate reading of the transition ([`crate::rise`]): when the smoothed rate
+    /// completes half and 90 % of its rise from its post-ramp minimum to the flow rate
+    /// (`None` for a window too short to smooth).
+    #[serde(default)]
+    pub rate_rise: Option<RateRise>,
+    /// The dilation of the cell ([`crate::dilation`]; `None` for a series without heights).
+    #[serde(default)]
+    pub dilation: Option<Dilation>,
 }
 
 impl Analysis {
+    /// Records the run's separation time `t_sep` (t_St, computed with `h_sep`, d) and the
+    /// ratios of the half-opening times to it.
+    pub fn set_t_sep(&mut self, t_sep: f64, h_sep: f64) {
+        self.t_sep = Some(t_sep);
+        self.h_sep = Some(h_sep);
+        for o in &mut self.pair_openings {
+            o.over_t_sep = o.t.map(|t| t / t_sep).filter(|r| r.is_finite());
+        }
+    }
+
     /// `analysis.json` text (pretty-printed, trailing newline).
     pub fn to_json(&self) -> String {
         // Serialising plain structs of finite floats cannot fail.
@@ -298,6 +347,37 @@ impl Analysis {
 /// [`Series::validate`], or [`AnalysisError::TooShort`] when fewer than `2 * min_points` rows
 /// remain after the ramp.
 pub fn analyze(series: &Series, options: &DeltaOptions) -> Result<Analysis, AnalysisError> {
+    let mut a = analyze_strain(series, options)?;
+    let first = series.t.partition_point(|&t| t <= a.window.t_skip);
+    let (t, g) = (
+        &series.t[first..first + a.window.rows],
+        &series.gamma[first..first + a.window.rows],
+    );
+    let rate_flow = match (&a.flow_line, a.state) {
+        (Some(f), State::Flowing) => f.slope,
+        _ => a.late_rate,
+    };
+    a.rate_rise = rate_rise(t, g, options.rise_smoothing, rate_flow);
+    // The dilation over the whole run up to the end of the window (from t = 0).
+    let end = first + a.window.rows;
+    a.dilation = series.height.as_ref().and_then(|h| {
+        dilation(
+            &series.t[..end],
+            &series.gamma[..end],
+            &h[..end],
+            options.rate_window,
+        )
+    });
+    if let Some(delta) = a.delta {
+        for o in &mut a.pair_openings {
+            o.over_delta = o.t.map(|t| t / delta).filter(|r| r.is_finite());
+        }
+    }
+    Ok(a)
+}
+
+/// [`analyze`] without the ratios of the half-opening times to Delta.
+fn analyze_strain(series: &Series, options: &DeltaOptions) -> Result<Analysis, AnalysisError> {
     options.validate()?;
     series.validate()?;
     let o = options;
@@ -357,7 +437,23 @@ pub fn analyze(series: &Series, options: &DeltaOptions) -> Result<Analysis, Anal
         early_rate: r_e,
         late_rate: r_l,
         options: *o,
+        t_open_half_2h0: None,
+        t_open_half_10h0: None,
+        t_open_half_cutoff: None,
+        pair_openings: pair_openings(series),
+        t_sep: None,
+        h_sep: None,
+        rate_rise: None,
+        dilation: None,
     };
+    for op in &out.pair_openings {
+        let slot = match op.column.as_str() {
+            "open_2h0" => &mut out.t_open_half_2h0,
+            "open_10h0" => &mut out.t_open_half_10h0,
+            _ => &mut out.t_open_half_cutoff,
+        };
+        *slot = op.t;
+    }
 
     // Step 2: arrested by the late rate.
     if final_strain < o.arrest_max_strain {

@@ -9,6 +9,9 @@
 //! - [`linefit`]: least-squares lines and the O(n) best two-line split;
 //! - [`delta`]: [`analyze`] a series into an [`Analysis`] (`analysis.json`): state
 //!   (`flowing`, `arrested`, `no-creep`), Delta, both lines, residuals, quality;
+//! - [`dilation`]: how far and by when the cell dilates;
+//! - [`opening`]: when the pairs load-bearing at t = 0 open (the separation columns);
+//! - [`rise`]: when the smoothed strain rate completes half and 90 % of its rise to the flow;
 //! - [`sweep`]: [`SweepRow`] / `sweep.csv`, [`fit_b`] for `Delta = b t_sep`, grouping by h0;
 //! - [`plot`]: `gamma.png` (Fig. 2b), `delta_vs_h0.png` (Fig. 3), gamma(t) overlays (Figs. 2a, 4);
 //! - [`synthetic`]: strain histories with known answers (tests, benchmarks).
@@ -27,20 +30,26 @@
 #![warn(missing_docs)]
 
 pub mod delta;
+pub mod dilation;
 pub mod error;
 pub mod linefit;
+pub mod opening;
 pub mod plot;
+pub mod rise;
 pub mod series;
 pub mod sweep;
 pub mod synthetic;
 mod util;
 
 pub use delta::{ANALYSIS_SCHEMA_VERSION, Analysis, DeltaOptions, Quality, State, Window, analyze};
+pub use dilation::{Dilation, dilation};
 pub use error::AnalysisError;
 pub use linefit::{FitLine, TwoLineFit, best_two_lines, fit_line};
+pub use opening::{OPENING_COLUMNS, PairOpening, pair_openings};
+pub use rise::{RateRise, rate_rise};
 pub use series::Series;
 pub use sweep::{
-    BFit, Group, RunParams, SweepRow, delta_over_t_sep, fit_b, group_by, group_by_h0,
-    read_sweep_csv, sweep_csv_string, t_sep_eq5, write_sweep_csv,
+    BFit, DEFAULT_H_SEP, Group, RunParams, SweepRow, delta_over_t_sep, fit_b, group_by,
+    group_by_h0, read_sweep_csv, sweep_csv_string, t_sep_eq5, write_sweep_csv,
 };
 pub use util::atomic_write;

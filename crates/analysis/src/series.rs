@@ -3,7 +3,11 @@
 //! The file has a header line and one row per sample. Only `t` (time, t_St) and `gamma` (nominal
 //! shear strain, dimensionless) are required; the other columns `softdyn shear` writes
 //! (`gamma_dot` in 1/t_St, `height` in d, `tau_applied`, `sigma_xy`, `p_yy` in P, `pairs`,
-//! `kinetic_energy` in P d^3) are read when present. Unknown columns are ignored, in any order.
+//! `kinetic_energy` in P d^3, and the separation columns of the pairs load-bearing at t = 0:
+//! `open_2h0`, `open_10h0`, `open_cutoff`, `bearing_fraction`, `tension_fraction`,
+//! `hertz_fraction` as fractions of that set, `gap_median` in h0, and `coordination`, the
+//! number of load-bearing pairs now times 2 / N) are read when present. Unknown
+//! columns are ignored, in any order.
 //!
 //! Checks, each a clear [`AnalysisError`] naming file, line and column:
 //! - every field of a known column parses as a finite number (`NaN`, `inf`, `abc` are refused);
@@ -21,7 +25,7 @@ use std::io::Read;
 use std::path::Path;
 
 /// The optional columns [`Series`] reads when present, in the order of its fields.
-pub const OPTIONAL_COLUMNS: [&str; 7] = [
+pub const OPTIONAL_COLUMNS: [&str; 15] = [
     "gamma_dot",
     "height",
     "tau_applied",
@@ -29,6 +33,14 @@ pub const OPTIONAL_COLUMNS: [&str; 7] = [
     "p_yy",
     "pairs",
     "kinetic_energy",
+    "open_2h0",
+    "open_10h0",
+    "open_cutoff",
+    "bearing_fraction",
+    "tension_fraction",
+    "hertz_fraction",
+    "gap_median",
+    "coordination",
 ];
 
 /// One run's time series in MODEL.md units: `t` in t_St, `gamma` the nominal shear strain.
@@ -55,6 +67,23 @@ pub struct Series {
     pub pairs: Option<Vec<f64>>,
     /// Kinetic energy of the particles, P d^3.
     pub kinetic_energy: Option<Vec<f64>>,
+    /// Fraction of the pairs load-bearing at t = 0 (the set S0) whose gap has exceeded 2 h0 at
+    /// least once.
+    pub open_2h0: Option<Vec<f64>>,
+    /// Fraction of S0 whose gap has exceeded 10 h0 at least once.
+    pub open_10h0: Option<Vec<f64>>,
+    /// Fraction of S0 whose gap has exceeded the interaction cut-off at least once.
+    pub open_cutoff: Option<Vec<f64>>,
+    /// Fraction of S0 load-bearing now.
+    pub bearing_fraction: Option<Vec<f64>>,
+    /// Fraction of S0 pulled now (tensile normal force).
+    pub tension_fraction: Option<Vec<f64>>,
+    /// Fraction of S0 with |delta_n| > h (Hertz side) now.
+    pub hertz_fraction: Option<Vec<f64>>,
+    /// Median gap h / h0 of the pairs of S0 within the cut-off.
+    pub gap_median: Option<Vec<f64>>,
+    /// Coordination number now, 2 (load-bearing pairs) / N.
+    pub coordination: Option<Vec<f64>>,
 }
 
 impl Series {
@@ -66,18 +95,7 @@ impl Series {
         t: Vec<f64>,
         gamma: Vec<f64>,
     ) -> Result<Series, AnalysisError> {
-        let s = Series {
-            source: source.to_string(),
-            t,
-            gamma,
-            gamma_dot: None,
-            height: None,
-            tau_applied: None,
-            sigma_xy: None,
-            p_yy: None,
-            pairs: None,
-            kinetic_energy: None,
-        };
+        let s = Series::bare(source.to_string(), t, gamma);
         s.validate()?;
         Ok(s)
     }
@@ -96,6 +114,14 @@ impl Series {
             ("p_yy", &self.p_yy),
             ("pairs", &self.pairs),
             ("kinetic_energy", &self.kinetic_energy),
+            ("open_2h0", &self.open_2h0),
+            ("open_10h0", &self.open_10h0),
+            ("open_cutoff", &self.open_cutoff),
+            ("bearing_fraction", &self.bearing_fraction),
+            ("tension_fraction", &self.tension_fraction),
+            ("hertz_fraction", &self.hertz_fraction),
+            ("gap_median", &self.gap_median),
+            ("coordination", &self.coordination),
         ];
         let lengths = std::iter::once(("gamma", gamma.len())).chain(
             optional
@@ -131,6 +157,30 @@ impl Series {
             });
         }
         Ok(())
+    }
+
+    /// The series of `t` and `gamma` alone, unchecked.
+    fn bare(source: String, t: Vec<f64>, gamma: Vec<f64>) -> Series {
+        Series {
+            source,
+            t,
+            gamma,
+            gamma_dot: None,
+            height: None,
+            tau_applied: None,
+            sigma_xy: None,
+            p_yy: None,
+            pairs: None,
+            kinetic_energy: None,
+            open_2h0: None,
+            open_10h0: None,
+            open_cutoff: None,
+            bearing_fraction: None,
+            tension_fraction: None,
+            hertz_fraction: None,
+            gap_median: None,
+            coordination: None,
+        }
     }
 
     /// Read a `series.csv` file (see the module documentation for the checks).
@@ -275,18 +325,7 @@ impl Series {
         let mut it = cols.into_iter();
         let t = it.next().unwrap_or_default();
         let gamma = it.next().unwrap_or_default();
-        let mut s = Series {
-            source: file,
-            t,
-            gamma,
-            gamma_dot: None,
-            height: None,
-            tau_applied: None,
-            sigma_xy: None,
-            p_yy: None,
-            pairs: None,
-            kinetic_energy: None,
-        };
+        let mut s = Series::bare(file, t, gamma);
         for (&(_, name), col) in wanted[2..].iter().zip(it) {
             let slot = match name {
                 "gamma_dot" => &mut s.gamma_dot,
@@ -296,6 +335,14 @@ impl Series {
                 "p_yy" => &mut s.p_yy,
                 "pairs" => &mut s.pairs,
                 "kinetic_energy" => &mut s.kinetic_energy,
+                "open_2h0" => &mut s.open_2h0,
+                "open_10h0" => &mut s.open_10h0,
+                "open_cutoff" => &mut s.open_cutoff,
+                "bearing_fraction" => &mut s.bearing_fraction,
+                "tension_fraction" => &mut s.tension_fraction,
+                "hertz_fraction" => &mut s.hertz_fraction,
+                "gap_median" => &mut s.gap_median,
+                "coordination" => &mut s.coordination,
                 _ => continue,
             };
             *slot = Some(col);

@@ -58,7 +58,37 @@ pub struct SweepRow {
     pub ratio: Option<f64>,
     /// Quality of Delta (flowing runs only).
     pub quality: Option<Quality>,
+    /// Strain at the end of the analysed window.
+    #[serde(default)]
+    pub final_strain: Option<f64>,
+    /// First time half of the pairs load-bearing at t = 0 had opened past `2 h0`, t_St (empty
+    /// when never, or for a run without the separation columns).
+    #[serde(default)]
+    pub t_open_half_2h0: Option<f64>,
+    /// The same past `10 h0`, t_St.
+    #[serde(default)]
+    pub t_open_half_10h0: Option<f64>,
+    /// The same past the interaction cut-off, t_St.
+    #[serde(default)]
+    pub t_open_half_cutoff: Option<f64>,
+    /// When the smoothed strain rate completes half of its rise from the creep to the flow
+    /// rate, t_St ([`crate::rise`]).
+    #[serde(default)]
+    pub t_rise_half: Option<f64>,
+    /// The same for 90 % of the rise, t_St.
+    #[serde(default)]
+    pub t_rise_90: Option<f64>,
+    /// Relative dilation of the cell, `H_end / H_start - 1` ([`crate::dilation`]).
+    #[serde(default)]
+    pub dilation: Option<f64>,
+    /// Strain at which the dilation reaches 90 % of its final value.
+    #[serde(default)]
+    pub gamma_dilation_90: Option<f64>,
 }
+
+/// The default separation gap `h_sep` of Eq. (5), in d: the paper says it "should be of the order
+/// of d" (`MODEL.md`: use `h_sep = d` for the paper's curve).
+pub const DEFAULT_H_SEP: f64 = 1.0;
 
 /// The separation time of Eq. (5), t_St, for steric length `h0` (d), reduced stress `kappa` and
 /// separation gap `h_sep` (d): `softdyn_contact::separation::t_sep_eq5`, the branch (Poiseuille
@@ -146,6 +176,14 @@ impl SweepRow {
             } else {
                 None
             },
+            final_strain: None,
+            t_open_half_2h0: None,
+            t_open_half_10h0: None,
+            t_open_half_cutoff: None,
+            t_rise_half: None,
+            t_rise_90: None,
+            dilation: None,
+            gamma_dilation_90: None,
         })
     }
 
@@ -156,14 +194,23 @@ impl SweepRow {
         analysis: &Analysis,
         t_sep_eq5: f64,
     ) -> Result<SweepRow, AnalysisError> {
-        SweepRow::new(
+        let mut row = SweepRow::new(
             run,
             p,
             analysis.state,
             analysis.delta,
             analysis.quality,
             t_sep_eq5,
-        )
+        )?;
+        row.final_strain = Some(analysis.final_strain);
+        row.t_open_half_2h0 = analysis.t_open_half_2h0;
+        row.t_open_half_10h0 = analysis.t_open_half_10h0;
+        row.t_open_half_cutoff = analysis.t_open_half_cutoff;
+        row.t_rise_half = analysis.rate_rise.and_then(|r| r.t_half);
+        row.t_rise_90 = analysis.rate_rise.and_then(|r| r.t_90);
+        row.dilation = analysis.dilation.map(|d| d.relative);
+        row.gamma_dilation_90 = analysis.dilation.and_then(|d| d.gamma_90);
+        Ok(row)
     }
 }
 
@@ -188,6 +235,14 @@ pub fn sweep_csv_string(rows: &[SweepRow]) -> Result<String, AnalysisError> {
             "t_sep_eq5",
             "ratio",
             "quality",
+            "final_strain",
+            "t_open_half_2h0",
+            "t_open_half_10h0",
+            "t_open_half_cutoff",
+            "t_rise_half",
+            "t_rise_90",
+            "dilation",
+            "gamma_dilation_90",
         ])
         .map_err(err)?;
     }
@@ -233,14 +288,16 @@ pub fn read_sweep_csv(path: &Path) -> Result<Vec<SweepRow>, AnalysisError> {
             beta: r.beta,
             seed: r.seed,
         };
-        rows.push(SweepRow::new(
-            &r.run,
-            p,
-            r.state,
-            r.delta,
-            r.quality,
-            r.t_sep_eq5,
-        )?);
+        let mut row = SweepRow::new(&r.run, p, r.state, r.delta, r.quality, r.t_sep_eq5)?;
+        row.final_strain = r.final_strain;
+        row.t_open_half_2h0 = r.t_open_half_2h0;
+        row.t_open_half_10h0 = r.t_open_half_10h0;
+        row.t_open_half_cutoff = r.t_open_half_cutoff;
+        row.t_rise_half = r.t_rise_half;
+        row.t_rise_90 = r.t_rise_90;
+        row.dilation = r.dilation;
+        row.gamma_dilation_90 = r.gamma_dilation_90;
+        rows.push(row);
     }
     Ok(rows)
 }

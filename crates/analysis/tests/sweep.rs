@@ -158,11 +158,22 @@ fn sweep_csv_round_trips() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "run,h0,kappa,tau,beta,seed,state,delta,t_sep_eq5,ratio,quality"
+        "run,h0,kappa,tau,beta,seed,state,delta,t_sep_eq5,ratio,quality,final_strain,\
+         t_open_half_2h0,t_open_half_10h0,t_open_half_cutoff,t_rise_half,t_rise_90,\
+         dilation,gamma_dilation_90"
     );
     assert!(text.contains(",arrested,,9.0,,"), "{text}");
     assert!(text.contains(",no-creep,,"));
     assert_eq!(read_sweep_csv(&p).unwrap(), r);
+    // A sweep.csv written before the last eight columns existed still reads, without them.
+    let old: String = text
+        .lines()
+        .map(|l| l.split(',').take(11).collect::<Vec<_>>().join(",") + "\n")
+        .collect();
+    let p_old = dir.join("sweep-old.csv");
+    std::fs::write(&p_old, old).unwrap();
+    assert_eq!(read_sweep_csv(&p_old).unwrap(), r);
+    std::fs::remove_file(&p_old).unwrap();
     // No temporary file is left beside it.
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()

@@ -93,6 +93,14 @@ impl Material {
         self.stress * d_ij * d_ij
     }
 
+    /// Elastic normal force of a pair, tension positive: `k delta_n` with the pair law's
+    /// stiffness `k = E a`, `a = sqrt(d_ij (h + |delta_n|))` (gap `h`, deflection `delta_n`, in
+    /// `d`). The force-transmitting size `a` is the paper's interpolation between its Poiseuille
+    /// (`a = sqrt(d h)`) and Hertz (`a = sqrt(d |delta_n|)`) limits.
+    pub fn elastic_normal_force(&self, h: f64, delta_n: f64, d_ij: f64) -> f64 {
+        self.young * (d_ij * (h + delta_n.abs())).sqrt() * delta_n
+    }
+
     /// Whether a pair at centre distance `r` interacts: `r - (R_i + R_j) < cutoff`.
     pub fn within_cutoff(&self, r: f64, radius_i: f64, radius_j: f64) -> bool {
         r - (radius_i + radius_j) < self.cutoff

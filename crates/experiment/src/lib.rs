@@ -5,10 +5,13 @@
 //!   otherwise;
 //! - state files ([`softdyn_scene::Snapshot`]) to systems and back, bit for bit
 //!   ([`Simulation::to_snapshot`], [`Simulation::from_snapshot`]);
-//! - [`shear`]: the creep experiment with its run folder (series, checkpoints, resume).
+//! - [`shear`]: the creep experiment with its run folder (series, checkpoints, resume);
+//! - [`separation`]: how the pairs load-bearing at the start of a shear run separate (the
+//!   paper's mechanism, measured pair by pair).
 #![warn(missing_docs)]
 
 mod error;
+pub mod separation;
 pub mod shear;
 mod simulation;
 mod state;

@@ -2,7 +2,9 @@
 //!
 //! A run folder holds:
 //! - `series.csv`: one row every `sample_every` (at `t = k sample_every`), columns
-//!   [`SERIES_COLUMNS`];
+//!   [`SERIES_COLUMNS`], then the separation columns of the pairs load-bearing at `t = 0`
+//!   ([`crate::separation::SEPARATION_COLUMNS`], updated after every step; absent in runs
+//!   started before they existed, which resume without them);
 //! - `checkpoint.json`: the full state every `checkpoint_every` of simulated time (atomic), with
 //!   the length of `series.csv` it matches; `--resume` cuts `series.csv` back to that length and
 //!   continues bit for bit;
@@ -15,6 +17,7 @@
 //! (`(gamma(t) - gamma(t - arrest_window)) / arrest_window`) is below `arrest_rate`.
 
 use crate::error::ExperimentError;
+use crate::separation::{SEPARATION_COLUMNS, SeparationTracker};
 use crate::simulation::{Simulation, drive, numerics};
 use serde::{Deserialize, Serialize};
 use softdyn_integrator::ShearStress;
@@ -194,6 +197,9 @@ pub struct ShearRun {
     next_vtk: f64,
     vtk_count: u64,
     window: VecDeque<(f64, f64)>,
+    /// The pairs load-bearing at `t = 0` and how far they have separated (`None` for a run
+    /// resumed from a checkpoint written before the tracker existed).
+    tracker: Option<SeparationTracker>,
 }
 
 /// File names inside a run folder.
@@ -215,11 +221,28 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
     }
 }
 
-fn format_row(sim: &Simulation, protocol: &ShearProtocol) -> String {
+/// The header line of `series.csv`, with the separation columns when they are tracked.
+fn series_header(tracked: bool) -> String {
+    let mut header = SERIES_COLUMNS.join(",");
+    if tracked {
+        for c in SEPARATION_COLUMNS {
+            header.push(',');
+            header.push_str(c);
+        }
+    }
+    header.push('\n');
+    header
+}
+
+fn format_row(
+    sim: &Simulation,
+    protocol: &ShearProtocol,
+    tracker: Option<&SeparationTracker>,
+) -> String {
     let o = sim.observables();
     let tau = protocol.stress().at(o.time);
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+    let mut row = format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
         o.time,
         o.strain,
         o.gamma_dot,
@@ -233,7 +256,15 @@ fn format_row(sim: &Simulation, protocol: &ShearProtocol) -> String {
         o.kinetic_energy,
         o.stored_energy,
         o.dissipation_rate
-    )
+    );
+    if let Some(t) = tracker {
+        use std::fmt::Write as _;
+        for v in t.row(sim).values() {
+            let _ = write!(row, ",{v}");
+        }
+    }
+    row.push('\n');
+    row
 }
 
 impl ShearRun {
@@ -271,9 +302,9 @@ impl ShearRun {
         )?;
         // The folder is created only once the packing has been accepted.
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        let tracker = SeparationTracker::start(&sim);
         let path = dir.join(files::SERIES);
-        let mut header = SERIES_COLUMNS.join(",");
-        header.push('\n');
+        let header = series_header(true);
         let file = File::create(&path).map_err(|e| io_err(&path, e))?;
         let mut series = BufWriter::new(file);
         series
@@ -304,6 +335,7 @@ impl ShearRun {
             next_sample: 0,
             vtk_count: 0,
             window: VecDeque::new(),
+            tracker: Some(tracker),
         };
         run.write_record()?;
         Ok(run)
@@ -339,7 +371,36 @@ impl ShearRun {
             drive(&scene, Some(protocol.stress())),
             numerics(&scene)?,
         )?;
+        let tracker = match &progress.tracked_pairs {
+            Some(records) => Some(
+                SeparationTracker::from_records(&sim, records)
+                    .map_err(|e| io_err(&checkpoint, e))?,
+            ),
+            None => None,
+        };
         let path = dir.join(files::SERIES);
+        // The series must be this run's (its header has the separation columns exactly when the
+        // checkpoint tracks them): checked before anything is cut.
+        let mut header = String::new();
+        {
+            use std::io::BufRead;
+            let f = File::open(&path).map_err(|e| io_err(&path, e))?;
+            std::io::BufReader::new(f)
+                .read_line(&mut header)
+                .map_err(|e| io_err(&path, e))?;
+        }
+        if header != series_header(tracker.is_some()) {
+            return Err(io_err(
+                &path,
+                format!(
+                    "has the header '{}', which does not match its checkpoint {} (which {} \
+                     the separation columns): the folder mixes two runs; start the run again",
+                    header.trim_end(),
+                    checkpoint.display(),
+                    if tracker.is_some() { "has" } else { "lacks" }
+                ),
+            ));
+        }
         let file = OpenOptions::new()
             .read(true)
             .write(true)
@@ -383,6 +444,7 @@ impl ShearRun {
             series_bytes: progress.series_bytes,
             next_sample: progress.rows_written,
             window,
+            tracker,
         };
         run.trim_window();
         Ok(run)
@@ -401,6 +463,12 @@ impl ShearRun {
     /// The protocol.
     pub fn protocol(&self) -> &ShearProtocol {
         &self.protocol
+    }
+
+    /// The tracker of the pairs load-bearing at `t = 0` (`None` for a run resumed from a
+    /// checkpoint written before it existed).
+    pub fn separation(&self) -> Option<&SeparationTracker> {
+        self.tracker.as_ref()
     }
 
     fn trim_window(&mut self) {
@@ -422,7 +490,7 @@ impl ShearRun {
     }
 
     fn sample(&mut self) -> Result<(), ExperimentError> {
-        let row = format_row(&self.sim, &self.protocol);
+        let row = format_row(&self.sim, &self.protocol, self.tracker.as_ref());
         let path = self.dir.join(files::SERIES);
         self.series
             .write_all(row.as_bytes())
@@ -451,6 +519,7 @@ impl ShearRun {
             series_bytes: self.series_bytes,
             next_checkpoint_time: self.next_checkpoint,
             extra: vec![self.next_vtk, self.vtk_count as f64],
+            tracked_pairs: self.tracker.as_ref().map(SeparationTracker::to_records),
         });
         snap.write_atomic(self.dir.join(files::CHECKPOINT))?;
         Ok(())
@@ -576,6 +645,9 @@ impl ShearRun {
                 let path = self.dir.join(files::SERIES);
                 self.series.flush().map_err(|e| io_err(&path, e))?;
                 return Err(e.into());
+            }
+            if let Some(tracker) = &mut self.tracker {
+                tracker.update(&self.sim);
             }
             session_steps += 1;
         };

@@ -2,7 +2,7 @@
 
 use crate::error::ExperimentError;
 use nalgebra::Vector3;
-use softdyn_cell::{Cell, NeighbourParams};
+use softdyn_cell::{Cell, NeighbourParams, PairId};
 use softdyn_contact::{FullModel, Material, Modes, NormalModel, Scheme};
 use softdyn_integrator::{
     CellDrive, Continuation, Numerics, Observables, ParticleScheme, Particles, StepError,
@@ -209,6 +209,15 @@ impl Simulation {
         match self {
             Simulation::Normal(s) => s.pairs().iter().map(to_full).collect(),
             Simulation::Full(s) => s.pairs(),
+        }
+    }
+
+    /// Calls `visit(id, gap h, branch l)` for every interacting pair, in `(i, j)` order, without
+    /// allocating (`h` in `d`; the branch of the pair's last update).
+    pub fn for_each_pair_gap(&self, mut visit: impl FnMut(PairId, f64, &Vector3<f64>)) {
+        match self {
+            Simulation::Normal(s) => s.for_each_pair(|id, st| visit(id, st.gap, &st.branch)),
+            Simulation::Full(s) => s.for_each_pair(|id, st| visit(id, st.gap, &st.branch)),
         }
     }
 

@@ -505,6 +505,17 @@ impl<M: ContactModel> System<M> {
             .collect()
     }
 
+    /// Calls `visit(id, state)` for every interacting pair (within the cut-off), in `(i, j)`
+    /// order, without allocating: the per-step pass of observers such as the shear run's
+    /// tracking of the initially load-bearing pairs.
+    pub fn for_each_pair(&self, mut visit: impl FnMut(PairId, &M::State)) {
+        for (id, s) in self.list.pairs().iter().zip(&self.states) {
+            if let Some(t) = s {
+                visit(*id, &t.state);
+            }
+        }
+    }
+
     /// What a bit-exact restart needs besides particles, cell and pairs.
     pub fn continuation(&self) -> Continuation {
         Continuation {

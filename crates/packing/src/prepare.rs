@@ -158,7 +158,8 @@ pub struct Prepared {
 
 /// Prepares a static packing for `scene`: random loose configuration, compaction by `P`
 /// (only `H` moves), relaxation under the scene's parameters. `progress` is called at every
-/// check of the thresholds.
+/// check of the thresholds. A scene that fails [`Scene::check_preparable`] (a compressed cell
+/// too small for the interaction range) is refused before any simulation.
 pub fn prepare(
     scene: &Scene,
     progress: &mut dyn FnMut(&Progress),
@@ -166,6 +167,10 @@ pub fn prepare(
     scene
         .validate()
         .map_err(|e| ExperimentError::Scene(format!("{}: {}", e.key, e.reason)))?;
+    // Before any work: the compressed cell must hold twice the interaction range.
+    scene
+        .check_preparable()
+        .map_err(|e| ExperimentError::Scene(e.to_string()))?;
     let (positions, radii) = loose_configuration(scene)?;
     let [lx, h, lz] = scene.initial_box();
     let cell = Cell::new(lx, h, lz, scene.interaction_range())

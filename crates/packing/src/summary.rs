@@ -5,8 +5,8 @@ use softdyn_contact::{ContactModel, Kinematics, NormalModel, NormalState};
 use softdyn_experiment::Simulation;
 
 /// A pair is load-bearing when its compressive normal force exceeds this fraction of
-/// `F_conf = P d_ij^2` (its gap is then below `h0 * 0.1^(-1/alpha)`, `1.33 h0` for `alpha = 8`).
-pub const LOAD_BEARING_FRACTION: f64 = 0.1;
+/// `F_conf = P d_ij^2`; the shear run's set `S0` of initially load-bearing pairs uses the same.
+pub use softdyn_experiment::separation::LOAD_BEARING_FRACTION;
 
 /// What `softdyn prepare` prints about a packing (`MODEL.md` units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -41,12 +41,12 @@ pub use error::{Position, SceneError, StateError, ValidationError};
 pub use overrides::Overrides;
 pub use preset::{ContactScheme, FAITHFUL, FAST, NumericsPreset, ParticleScheme, Preset};
 pub use scene::{
-    DENSE_PACKING_FRACTION, Material, Modes, Numerics, Prepare, Protocol, SCENE_FORMAT_VERSION,
-    Scene, SizeDistribution, System,
+    MAX_CELL_ELONGATION, MAX_PACKING_FRACTION, Material, Modes, Numerics, Prepare, Protocol,
+    SCENE_FORMAT_VERSION, Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,
 };
 pub use snapshot::{
     CellRecord, PairRecord, ParticleRecord, ProgressRecord, SOFTDYN_VERSION, STATE_FORMAT,
-    STATE_FORMAT_VERSION, Snapshot, StateKind,
+    STATE_FORMAT_VERSION, Snapshot, StateKind, TrackedPairRecord,
 };
 
 /// The complete commented default scene (`softdyn scene --default`): every key with its

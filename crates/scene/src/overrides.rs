@@ -1,4 +1,5 @@
-//! Command-line overrides of scene keys (`--n`, `--h0`, `--kappa`, `--seed`, `--dt-over-tm`, ...).
+//! Command-line overrides of scene keys (`--n`, `--aspect`, `--h0`, `--kappa`, `--seed`,
+//! `--dt-over-tm`, ...).
 
 use crate::error::SceneError;
 use crate::preset::{ContactScheme, ParticleScheme, Preset};
@@ -16,6 +17,8 @@ pub struct Overrides {
     pub n: Option<usize>,
     /// `--seed`: `system.seed`.
     pub seed: Option<u64>,
+    /// `--aspect`: `system.aspect`, the loose box's shape `Lx : H : Lz`.
+    pub aspect: Option<[f64; 3]>,
     /// `--h0`: `material.h0`.
     pub h0: Option<f64>,
     /// `--kappa`: `material.kappa`.
@@ -55,9 +58,10 @@ pub struct Overrides {
 }
 
 /// Scene key path and command-line option of every override field.
-const OPTIONS: [(&str, &str); 20] = [
+const OPTIONS: [(&str, &str); 21] = [
     ("system.n", "--n"),
     ("system.seed", "--seed"),
+    ("system.aspect", "--aspect"),
     ("material.h0", "--h0"),
     ("material.kappa", "--kappa"),
     ("material.alpha", "--alpha"),
@@ -89,6 +93,7 @@ impl Overrides {
         let set = [
             self.n.is_some(),
             self.seed.is_some(),
+            self.aspect.is_some(),
             self.h0.is_some(),
             self.kappa.is_some(),
             self.alpha.is_some(),
@@ -131,6 +136,7 @@ impl Overrides {
         }
         set(&mut s.system.n, self.n);
         set(&mut s.system.seed, self.seed);
+        set(&mut s.system.aspect, self.aspect);
         set(&mut s.material.h0, self.h0);
         set(&mut s.material.kappa, self.kappa);
         set(&mut s.material.alpha, self.alpha);

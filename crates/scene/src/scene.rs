@@ -11,9 +11,20 @@ use crate::preset::{ContactScheme, FAITHFUL, ParticleScheme, Preset};
 /// Version of the scene format this build reads and writes (the top-level key `version`).
 pub const SCENE_FORMAT_VERSION: u32 = 1;
 
-/// Packing fraction used to estimate the smallest height a box reaches during `prepare`
-/// (random close packing of spheres, ~0.64): the box-size warning of [`Scene::warnings`].
-pub const DENSE_PACKING_FRACTION: f64 = 0.64;
+/// Packing fraction a prepared packing typically reaches (measured at N = 1000: 0.49 at
+/// `h0 = 0.1 d`, 0.65 at `2e-3 d`): the estimate of the compressed cell's shape,
+/// [`Scene::prepare_warnings`].
+pub const TYPICAL_PACKING_FRACTION: f64 = 0.6;
+
+/// Upper bound of the packing fraction a prepared packing reaches (random close packing of the
+/// polydisperse spheres is ~0.64-0.65): the cell compressed to it is the smallest `prepare` can
+/// end with, and [`Scene::check_preparable`] refuses a scene whose such cell could not hold
+/// twice the interaction range.
+pub const MAX_PACKING_FRACTION: f64 = 0.66;
+
+/// Largest ratio between two sides of the expected compressed cell that
+/// [`Scene::prepare_warnings`] accepts without a remark.
+pub const MAX_CELL_ELONGATION: f64 = 1.25;
 
 /// A complete simulation scene: material, modes, system size, numerics and protocols.
 ///
@@ -249,10 +260,11 @@ pub struct System {
     pub seed: u64,
     /// Packing fraction of the random loose start, before compression by `P`; default 0.3.
     pub initial_packing_fraction: f64,
-    /// Shape of the initial box, `Lx : H : Lz` (flow : gradient : vorticity). Only the ratios
-    /// count; the size follows from `n` and the packing fraction. Default: a cube. `prepare`
-    /// compresses `H` only, so the dense box is about `phi0/0.6` times as high: `[1, 2, 1]`
-    /// gives a roughly cubic dense box.
+    /// Shape of the loose initial box, `Lx : H : Lz` (flow : gradient : vorticity). Only the
+    /// ratios count; the size follows from `n` and the packing fraction. `prepare` compresses
+    /// `H` only, by `phi0 / phi` (`phi` ~0.49 at `h0 = 0.1` to ~0.65 at `h0 <= 2e-3` at the
+    /// end), so the default `[1, 2, 1]` with `phi0 = 0.3` ends as a near cube (`H / Lx`
+    /// ~0.92-1.22); a loose cube would end as a slab about half as thick as wide.
     pub aspect: [f64; 3],
 }
 
@@ -262,7 +274,7 @@ impl Default for System {
             n: 1000,
             seed: 1,
             initial_packing_fraction: 0.3,
-            aspect: [1.0, 1.0, 1.0],
+            aspect: [1.0, 2.0, 1.0],
         }
     }
 }
@@ -444,19 +456,17 @@ mod demo {
     pub const SAMPLE_EVERY: f64 = 0.02;
     /// Checkpoint every 2 t_St (a few seconds of wall time), so a killed demo can resume.
     pub const CHECKPOINT_EVERY: f64 = 2.0;
-    /// Initial box shape: twice as high, so the compressed box is about a cube.
-    pub const ASPECT: [f64; 3] = [1.0, 2.0, 1.0];
 }
 
 impl Scene {
     /// The small embedded scene of `softdyn run`: `N = 150`, `h0 = 5e-2 d`, `tau = 0.5 P`, the
-    /// `fast` numerics preset, a box twice as high as wide before compression; paper values
-    /// elsewhere. Meant to go from nothing to a Delta in about a minute on 2 cores; its numbers
-    /// are the constants of the private `demo` module of this file.
+    /// `fast` numerics preset; the default elsewhere (paper values, and the default loose box
+    /// `[1, 2, 1]`, which compresses to a near cube). Meant to go from nothing to a Delta in
+    /// about a minute on 2 cores; its numbers are the constants of the private `demo` module of
+    /// this file.
     pub fn demo() -> Scene {
         let mut s = Scene::default();
         s.system.n = demo::N;
-        s.system.aspect = demo::ASPECT;
         s.material.h0 = demo::H0;
         s.protocol.tau = demo::TAU;
         s.protocol.t_max = demo::T_MAX;
@@ -494,6 +504,127 @@ impl Scene {
         let [ax, ay, az] = self.system.aspect;
         let s = (total / (ax * ay * az)).cbrt();
         [ax * s, ay * s, az * s]
+    }
+
+    /// The cell `[Lx, H, Lz]` (in `d`) that `prepare` makes of [`Scene::initial_box`] if the
+    /// packing ends at `packing_fraction`: only `H` moves, to `H phi0 / packing_fraction`.
+    pub fn compressed_box(&self, packing_fraction: f64) -> [f64; 3] {
+        let [lx, h, lz] = self.initial_box();
+        [
+            lx,
+            h * self.system.initial_packing_fraction / packing_fraction,
+            lz,
+        ]
+    }
+
+    /// The `system.aspect` whose loose box compresses to a cube at
+    /// [`TYPICAL_PACKING_FRACTION`]: `[1, phi_typical / phi0, 1]` (`[1, 2, 1]` at `phi0 = 0.3`).
+    pub fn cubic_aspect(&self) -> [f64; 3] {
+        [
+            1.0,
+            TYPICAL_PACKING_FRACTION / self.system.initial_packing_fraction,
+            1.0,
+        ]
+    }
+
+    /// True when the cell compressed to [`MAX_PACKING_FRACTION`] (the smallest `prepare` can
+    /// end with) has every side above twice the interaction range.
+    fn compressed_cell_fits(&self) -> bool {
+        let side = self
+            .compressed_box(MAX_PACKING_FRACTION)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        side > 2.0 * self.interaction_range()
+    }
+
+    /// The smallest `system.n` (at most 10^7) that [`Scene::check_preparable`] accepts with
+    /// every other key of this scene (aspect, `phi0`, size distribution, cut-off, skin), or
+    /// `None` if none does. The volume of the `n` mid-quantile diameters grows with `n`, so the
+    /// sides do too: an exponential search from the scene's own `n`, then a bisection.
+    pub fn smallest_preparable_n(&self) -> Option<usize> {
+        const MAX_N: usize = 10_000_000;
+        let mut s = self.clone();
+        let mut fits = |n: usize| {
+            s.system.n = n;
+            s.compressed_cell_fits()
+        };
+        let mut hi = self.system.n.clamp(2, MAX_N);
+        // Invariant: fits(hi) (once found) and not fits(lo); n = 1 is never a packing.
+        let mut lo = 1;
+        if fits(hi) {
+            while hi > 2 {
+                let mid = (hi / 2).max(2);
+                if fits(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                    break;
+                }
+            }
+        } else {
+            loop {
+                if hi == MAX_N {
+                    return None;
+                }
+                lo = hi;
+                hi = (hi * 2).min(MAX_N);
+                if fits(hi) {
+                    break;
+                }
+            }
+        }
+        // Now fits(hi) and not fits(lo), lo < hi.
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if fits(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi)
+    }
+
+    /// The check `prepare` makes before any simulation: the cell compressed to
+    /// [`MAX_PACKING_FRACTION`] (only `H` moves) must keep every side above twice the
+    /// interaction range, or the compression would fail on the way. The error names
+    /// `system.n` and `system.aspect`, the estimated cell, the required length and the smallest
+    /// `n` that fits ([`Scene::smallest_preparable_n`]). Not part of [`Scene::validate`]: an
+    /// existing packing or checkpoint is judged by its own cell, not by this estimate.
+    pub fn check_preparable(&self) -> Result<(), ValidationError> {
+        if self.compressed_cell_fits() {
+            return Ok(());
+        }
+        let [lx, h, lz] = self.compressed_box(MAX_PACKING_FRACTION);
+        Err(ValidationError::new(
+            "system.n",
+            format!(
+                "= {} is too small for this scene's cell: prepare compresses the loose box \
+                 (system.aspect = {}, initial packing fraction {}) along y only, to about \
+                 {} x {} x {} d at packing fraction {MAX_PACKING_FRACTION} (the densest it \
+                 reaches), and every side of the cell must exceed twice the interaction range, \
+                 2 (d_max + cutoff + skin) = {} d; {}",
+                self.system.n,
+                aspect_text(self.system.aspect),
+                num(self.system.initial_packing_fraction),
+                approx(lx),
+                approx(h),
+                approx(lz),
+                approx(2.0 * self.interaction_range()),
+                self.smallest_n_hint()
+            ),
+        ))
+    }
+
+    /// "the smallest N that fits ... is K: raise system.n ...", for the box-size errors.
+    fn smallest_n_hint(&self) -> String {
+        match self.smallest_preparable_n() {
+            Some(k) => format!(
+                "the smallest N that fits with this aspect and size distribution is {k}: \
+                 raise system.n to at least {k}, or change system.aspect"
+            ),
+            None => "no N up to 10000000 fits: change system.aspect".to_string(),
+        }
     }
 
     /// Semantic checks of every key and of the keys against each other; the first problem found
@@ -721,14 +852,16 @@ impl Scene {
             return Err(ValidationError::new(
                 "system.n",
                 format!(
-                    "is too small for a periodic box: the initial box is {} x {} x {} and its \
-                     smallest side must exceed twice the interaction range, \
-                     2 (d_max + cutoff + skin) = {}; raise system.n or change system.aspect, got {}",
+                    "= {} is too small for a periodic box: the initial box is {} x {} x {} d \
+                     (system.aspect = {}) and its smallest side must exceed twice the \
+                     interaction range, 2 (d_max + cutoff + skin) = {} d; {}",
+                    self.system.n,
                     approx(sides[0]),
                     approx(sides[1]),
                     approx(sides[2]),
+                    aspect_text(self.system.aspect),
                     approx(2.0 * range),
-                    self.system.n
+                    self.smallest_n_hint()
                 ),
             ));
         }
@@ -736,8 +869,10 @@ impl Scene {
     }
 
     /// Non-fatal remarks on a valid scene (one line each): choices outside the paper's range or
-    /// validated numerics, a monodisperse packing, a box that may become too thin, a `preset`
-    /// that does not match the numerics. Meant to be printed by the command line.
+    /// validated numerics, a monodisperse packing, a `preset` that does not match the numerics,
+    /// an arrest window that cannot fit. Meant to be printed by the command line whenever the
+    /// scene is used; the remarks on the loose box, which only matter before a packing exists,
+    /// are [`Scene::prepare_warnings`].
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
         let (m, n, p) = (&self.material, &self.numerics, &self.protocol);
@@ -774,18 +909,6 @@ impl Scene {
                 n.preset.name()
             ));
         }
-        let [_, h, _] = self.initial_box();
-        let h_dense = h * self.system.initial_packing_fraction / DENSE_PACKING_FRACTION;
-        if h_dense <= 2.0 * self.interaction_range() {
-            w.push(format!(
-                "system.n = {}: after compression to packing fraction ~{} the box height would be \
-                 ~{}, below twice the interaction range {}; raise system.n or system.aspect[1]",
-                self.system.n,
-                DENSE_PACKING_FRACTION,
-                approx(h_dense),
-                approx(2.0 * self.interaction_range())
-            ));
-        }
         if p.arrest_rate > 0.0 && p.arrest_window + 5.0 * p.beta > p.t_max {
             w.push(format!(
                 "protocol.arrest_window = {} (after the ramp 5 beta) does not fit in \
@@ -803,6 +926,38 @@ impl Scene {
         }
         w
     }
+
+    /// Non-fatal remarks on the loose box that `prepare` compresses (for `prepare` and `run`,
+    /// not for a shear of an existing packing, whose cell is known): the expected compressed
+    /// cell ([`Scene::compressed_box`] at [`TYPICAL_PACKING_FRACTION`]) far from a cube, its
+    /// sides differing by more than [`MAX_CELL_ELONGATION`].
+    pub fn prepare_warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let sides = self.compressed_box(TYPICAL_PACKING_FRACTION);
+        let lo = sides.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = sides.iter().copied().fold(0.0, f64::max);
+        if hi > MAX_CELL_ELONGATION * lo {
+            w.push(format!(
+                "system.aspect = {}: prepare compresses the loose box along y only, so the cell \
+                 will be about {} x {} x {} d (Lx x H x Lz at packing fraction ~{}), its sides \
+                 differing by {}x, more than {}x; system.aspect = {} gives a near-cubic cell",
+                aspect_text(self.system.aspect),
+                approx(sides[0]),
+                approx(sides[1]),
+                approx(sides[2]),
+                TYPICAL_PACKING_FRACTION,
+                approx(hi / lo),
+                MAX_CELL_ELONGATION,
+                aspect_text(self.cubic_aspect())
+            ));
+        }
+        w
+    }
+}
+
+/// `[1, 2, 1]`: an aspect as written in a scene file, each ratio to 4 significant digits.
+fn aspect_text(a: [f64; 3]) -> String {
+    format!("[{}, {}, {}]", approx(a[0]), approx(a[1]), approx(a[2]))
 }
 
 /// Format a number compactly: plain for `1e-4 <= |v| < 1e6` (and 0), scientific otherwise.

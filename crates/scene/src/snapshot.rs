@@ -148,6 +148,24 @@ pub struct ProgressRecord {
     pub next_checkpoint_time: f64,
     /// Free state of the run driver (e.g. the arrest detector's window of strains).
     pub extra: Vec<f64>,
+    /// The pairs load-bearing when the shear run started (the set `S0`), each with the largest
+    /// gap it has reached since (`softdyn_experiment::separation`); absent in checkpoints of
+    /// runs written before this record existed, which then resume without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracked_pairs: Option<Vec<TrackedPairRecord>>,
+}
+
+/// One pair of the set `S0` of a shear run and the largest gap it has reached since `t = 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackedPairRecord {
+    /// Index of the first particle, `i < j`.
+    pub i: usize,
+    /// Index of the second particle.
+    pub j: usize,
+    /// Largest gap reached since `t = 0`, in `d`: the pair's `h` while it is within the
+    /// cut-off, the surface distance `|l| - (R_i + R_j)` of the centres once it has left it.
+    pub max_gap: f64,
 }
 
 impl Snapshot {
@@ -303,6 +321,16 @@ impl Snapshot {
             finite("progress.next_checkpoint_time", p.next_checkpoint_time)?;
             for (k, &v) in p.extra.iter().enumerate() {
                 finite(&format!("progress.extra[{k}]"), v)?;
+            }
+            let n = self.particles.len();
+            for (k, t) in p.tracked_pairs.iter().flatten().enumerate() {
+                finite(&format!("progress.tracked_pairs[{k}].max_gap"), t.max_gap)?;
+                if !(t.i < t.j && t.j < n) {
+                    return Err(ValidationError::new(
+                        format!("progress.tracked_pairs[{k}]"),
+                        format!("is the pair ({}, {}): needs i < j < N = {n}", t.i, t.j),
+                    ));
+                }
             }
         }
         Ok(())

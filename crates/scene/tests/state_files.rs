@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{Value, json};
 use softdyn_scene::{
     CellRecord, PairRecord, ParticleRecord, ParticleScheme, Preset, ProgressRecord, Scene,
-    Snapshot, StateError, StateKind, write_atomic_bytes,
+    Snapshot, StateError, StateKind, TrackedPairRecord, write_atomic_bytes,
 };
 
 /// splitmix64: a tiny deterministic generator for test data.
@@ -125,6 +125,15 @@ fn random_snapshot(seed: u64) -> Snapshot {
         series_bytes: rng.next(),
         next_checkpoint_time: rng.any_finite(),
         extra: (0..3).map(|_| rng.any_finite()).collect(),
+        tracked_pairs: Some(
+            (0..4)
+                .map(|k| TrackedPairRecord {
+                    i: k,
+                    j: k + 1 + (rng.next() % 5) as usize,
+                    max_gap: rng.any_finite(),
+                })
+                .collect(),
+        ),
     });
     s.validate().unwrap();
     s
@@ -167,6 +176,12 @@ fn all_bits(s: &Snapshot) -> Vec<u64> {
         v.push(p.next_sample_time.to_bits());
         v.push(p.next_checkpoint_time.to_bits());
         v.extend(p.extra.iter().map(|x| x.to_bits()));
+        v.extend(
+            p.tracked_pairs
+                .iter()
+                .flatten()
+                .map(|t| t.max_gap.to_bits()),
+        );
     }
     v.push(s.scene.material.h0.to_bits());
     v

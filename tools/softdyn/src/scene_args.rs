@@ -35,6 +35,10 @@ pub struct PhysicsFlags {
     /// Seed of the random loose configuration (`system.seed`, 0 ..= 2^63 - 1).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Shape Lx:H:Lz of the loose box that prepare compresses along y only (`system.aspect`,
+    /// three positive ratios, e.g. 1,2,1, the default, which ends as a near cube).
+    #[arg(long, value_name = "LX,H,LZ", value_parser = parse_aspect, allow_hyphen_values = true)]
+    pub aspect: Option<Aspect>,
     /// Steric length h0 in units of d (`material.h0`; the paper: 8e-4 .. 1e-1).
     #[arg(long, value_name = "D", allow_hyphen_values = true)]
     pub h0: Option<f64>,
@@ -62,6 +66,7 @@ impl PhysicsFlags {
     fn set(&self, o: &mut Overrides) {
         o.n = self.n;
         o.seed = self.seed;
+        o.aspect = self.aspect.map(|a| a.0);
         o.h0 = self.h0;
         o.kappa = self.kappa;
         o.alpha = self.alpha;
@@ -70,6 +75,35 @@ impl PhysicsFlags {
         o.rotation = self.rotation;
         o.cutoff = self.cutoff;
     }
+}
+
+/// The value of `--aspect`: three positive finite ratios `Lx : H : Lz`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aspect(pub [f64; 3]);
+
+/// Parses `LX,H,LZ` (three positive finite numbers separated by commas, spaces allowed).
+fn parse_aspect(text: &str) -> Result<Aspect, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three ratios LX,H,LZ separated by commas (e.g. 1,2,1), got {} value{}",
+            parts.len(),
+            if parts.len() == 1 { "" } else { "s" }
+        ));
+    }
+    let mut a = [0.0; 3];
+    for (slot, (part, name)) in a.iter_mut().zip(parts.iter().zip(["LX", "H", "LZ"])) {
+        let v: f64 = part
+            .parse()
+            .map_err(|_| format!("{name} = '{part}' is not a number (expected e.g. 1,2,1)"))?;
+        if !v.is_finite() || v <= 0.0 {
+            return Err(format!(
+                "{name} = {part} must be a positive finite number (a ratio of box sides)"
+            ));
+        }
+        *slot = v;
+    }
+    Ok(Aspect(a))
 }
 
 /// Overrides of the numerics (they change the cost and the accuracy, not the physics).
@@ -159,6 +193,23 @@ pub fn overrides(
 /// Prints the scene's non-fatal remarks on stderr as `warning: ...` lines.
 pub fn print_warnings(scene: &Scene) {
     for w in scene.warnings() {
+        crate::output::warn(&w);
+    }
+}
+
+/// Before a preparation, before any work: refuses a scene whose compressed cell cannot hold
+/// twice the interaction range ([`Scene::check_preparable`], with the smallest N that fits).
+pub fn refuse_unpreparable(scene: &Scene) -> Result<(), BoxError> {
+    scene
+        .check_preparable()
+        .map_err(|e| format!("cannot prepare this scene: {e}").into())
+}
+
+/// Prints the scene's remarks and those on its loose box ([`Scene::prepare_warnings`]), for the
+/// subcommands that prepare a packing.
+pub fn print_prepare_warnings(scene: &Scene) {
+    print_warnings(scene);
+    for w in scene.prepare_warnings() {
         crate::output::warn(&w);
     }
 }

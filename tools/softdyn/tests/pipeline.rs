@@ -189,7 +189,7 @@ fn prepare_writes_a_packing_file_and_a_summary() {
 
 #[test]
 fn pipeline_prepare_shear_analyze_as_separate_processes() {
-    let (_, packing, _) = packing();
+    let (_, packing, summary) = packing();
     let dir = workdir("pipeline");
     let packing = packing.to_str().expect("utf-8 path");
     let mut args = vec!["shear", "--packing", packing, "--tau", "0.5"];
@@ -236,6 +236,37 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     let late: Vec<f64> = rows.iter().filter(|r| r[it] > 1.0).map(|r| r[ip]).collect();
     let p_mean = late.iter().sum::<f64>() / late.len() as f64;
     assert!((p_mean - 1.0).abs() < 0.1, "mean p_yy {p_mean}");
+
+    // The separation columns of the pairs load-bearing at t = 0 (issue 11): fractions in
+    // [0, 1], the three open_* non-decreasing from 0, a higher threshold never holding the
+    // larger fraction (h0 = 0.1: 2 h0 = 0.2 < cut-off 0.25 < 10 h0 = 1), S0 all bearing at
+    // t = 0, and a positive median gap.
+    let (o2, o10, oc) = (col("open_2h0"), col("open_10h0"), col("open_cutoff"));
+    for name in ["bearing_fraction", "tension_fraction", "hertz_fraction"] {
+        let c = col(name);
+        assert!(rows.iter().all(|r| (0.0..=1.0).contains(&r[c])), "{name}");
+    }
+    assert_eq!(rows[0][col("bearing_fraction")], 1.0);
+    assert_eq!((rows[0][o2], rows[0][o10], rows[0][oc]), (0.0, 0.0, 0.0));
+    for c in [o2, o10, oc] {
+        assert!(rows.iter().all(|r| (0.0..=1.0).contains(&r[c])));
+        assert!(
+            rows.windows(2).all(|w| w[1][c] >= w[0][c]),
+            "non-decreasing"
+        );
+    }
+    assert!(rows.iter().all(|r| r[o2] >= r[oc] && r[oc] >= r[o10]));
+    assert!(rows.iter().all(|r| r[col("gap_median")] > 0.0));
+    assert!(
+        rows.last().is_some_and(|r| r[o2] > 0.0),
+        "some pairs opened"
+    );
+    let z0 = rows[0][col("coordination")];
+    let summary_z = number_after(summary, "coordination Z");
+    assert!(
+        (z0 - summary_z).abs() < 5e-4,
+        "Z(0) {z0} vs the packing's {summary_z}"
+    );
 
     // run.json and final.json.
     let record = read_json(&run.join("run.json"));
@@ -294,9 +325,22 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
         "quality",
         "window",
         "reasons",
+        "t_open_half_2h0",
+        "t_open_half_10h0",
+        "t_open_half_cutoff",
     ] {
         assert!(a.get(key).is_some(), "analysis.json lacks {key}");
     }
+    for key in ["t_open_half_2h0", "t_open_half_10h0", "t_open_half_cutoff"] {
+        assert!(a[key].is_number() || a[key].is_null(), "{key}: {}", a[key]);
+    }
+    // The default h_sep of Eq. (5) is d (issue 11), and t_sep is recorded with it.
+    assert_eq!(a["h_sep"], 1.0);
+    let t_sep_default = a["t_sep"].as_f64().expect("t_sep");
+    assert!(
+        (t_sep_default - 0.5 * 10f64.ln()).abs() < 1e-12,
+        "{t_sep_default}"
+    );
     let state = a["state"].as_str().expect("a state");
     assert!(
         ["flowing", "arrested", "no-creep"].contains(&state),
@@ -352,16 +396,32 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("run,h0,kappa,tau,beta,seed,state,delta,t_sep_eq5,ratio,quality")
+        Some(
+            "run,h0,kappa,tau,beta,seed,state,delta,t_sep_eq5,ratio,quality,final_strain,\
+             t_open_half_2h0,t_open_half_10h0,t_open_half_cutoff,t_rise_half,t_rise_90,\
+             dilation,gamma_dilation_90"
+        )
     );
     let row: Vec<&str> = lines.next().expect("one row").split(',').collect();
     assert_eq!(
         &row[..7],
         &["run", "0.1", "0.001", "0.5", "0.2", "1", state]
     );
-    // Eq. (5), Poiseuille branch (h0 = 0.1 > kappa^(2/3) = 0.01): t_sep = ln(0.2/0.1)/2.
+    // Eq. (5), Poiseuille branch (h0 = 0.1 > kappa^(2/3) = 0.01), h_sep = d by default:
+    // t_sep = ln(1/0.1)/2.
     let t_sep: f64 = row[8].parse().expect("t_sep");
-    assert!((t_sep - 0.5 * 2f64.ln()).abs() < 1e-12, "t_sep {t_sep}");
+    assert!((t_sep - 0.5 * 10f64.ln()).abs() < 1e-12, "t_sep {t_sep}");
+    // --h-sep still works.
+    ok(
+        &dir,
+        &[
+            "analyze", "--sweep", "run/", "--out", "sweep02", "--h-sep", "0.2",
+        ],
+    );
+    let csv02 = std::fs::read_to_string(dir.join("sweep02/sweep.csv")).expect("sweep.csv");
+    let row02: Vec<&str> = csv02.lines().nth(1).expect("one row").split(',').collect();
+    let t_sep02: f64 = row02[8].parse().expect("t_sep");
+    assert!((t_sep02 - 0.5 * 2f64.ln()).abs() < 1e-12, "t_sep {t_sep02}");
     assert!(lines.next().is_none());
     assert!(dir.join("sweep/gamma_overlay.png").is_file());
 
@@ -442,7 +502,8 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
     let b_true = 3.0;
     let mut args = vec!["analyze".to_owned(), "--sweep".to_owned()];
     for (k, h0) in [2e-3, 5e-3, 2e-2, 5e-2].into_iter().enumerate() {
-        let t_sep = softdyn_analysis::t_sep_eq5(h0, kappa, 0.2).expect("t_sep");
+        let t_sep =
+            softdyn_analysis::t_sep_eq5(h0, kappa, softdyn_analysis::DEFAULT_H_SEP).expect("t_sep");
         let name = format!("runs/h0-{h0}");
         synthetic_run(&dir.join(&name), &scene, h0, b_true * t_sep, k as u64 + 1);
         args.push(name);
@@ -554,7 +615,8 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
     // Seeds: one run per h0 gives no per-h0 table; two seeds at h0 = 2e-3 give their mean and
     // sample standard deviation (Delta = 3 t_sep and 4 t_sep: mean 3.5 t_sep, sd t_sep / sqrt 2).
     assert!(!text.contains("per h0"), "{text}");
-    let t_sep = softdyn_analysis::t_sep_eq5(2e-3, kappa, 0.2).expect("t_sep");
+    let t_sep =
+        softdyn_analysis::t_sep_eq5(2e-3, kappa, softdyn_analysis::DEFAULT_H_SEP).expect("t_sep");
     synthetic_run(&dir.join("runs/h0-0.002-b"), &scene, 2e-3, 4.0 * t_sep, 7);
     let text = ok(
         &dir,
@@ -652,6 +714,44 @@ fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
     shear("early/", &["--max-steps", &s001]);
     let err = fails(&dir, &["shear", "--resume", "early/"]);
     assert!(err.contains("no checkpoint yet"), "{err}");
+
+    // A run started before the separation columns existed (its checkpoint has no
+    // tracked_pairs, its series 13 columns) resumes without them, to the same 13 columns as
+    // the whole run has; a series whose header does not match its checkpoint is refused, and
+    // nothing is cut.
+    shear("old/", &["--max-steps", &s074]);
+    let cp = dir.join("old/checkpoint.json");
+    let mut snap = read_json(&cp);
+    snap["progress"]
+        .as_object_mut()
+        .expect("progress")
+        .remove("tracked_pairs")
+        .expect("a new checkpoint tracks S0");
+    let series = dir.join("old/series.csv");
+    let full = std::fs::read_to_string(&series).expect("series");
+    let cut = |text: &str| -> String {
+        text.lines()
+            .map(|l| l.split(',').take(13).collect::<Vec<_>>().join(",") + "\n")
+            .collect()
+    };
+    // The series as an old run would have written it, up to the checkpoint.
+    let bytes_at_checkpoint = snap["progress"]["series_bytes"].as_u64().expect("bytes") as usize;
+    let old_series = cut(&full[..bytes_at_checkpoint]);
+    snap["progress"]["series_bytes"] = old_series.len().into();
+    std::fs::write(&cp, serde_json::to_string(&snap).expect("json")).expect("write");
+    std::fs::write(&series, full.clone()).expect("write");
+    let err = fails(&dir, &["shear", "--resume", "old/"]);
+    assert!(err.contains("does not match its checkpoint"), "{err}");
+    assert_eq!(std::fs::read_to_string(&series).expect("series"), full);
+    std::fs::write(&series, &old_series).expect("write");
+    ok(&dir, &["shear", "--resume", "old/"]);
+    let resumed = std::fs::read_to_string(&series).expect("series");
+    let whole_series = std::fs::read_to_string(whole.join("series.csv")).expect("series");
+    assert_eq!(
+        resumed,
+        cut(&whole_series),
+        "the old run goes on with its 13 columns"
+    );
 }
 
 #[test]
@@ -868,4 +968,27 @@ fn run_does_the_whole_experiment() {
     ok(&dir, &forced);
     let a = read_json(&dir.join("out/run/analysis.json"));
     assert!(a["state"].is_string());
+}
+
+#[test]
+fn shear_of_a_packing_says_nothing_about_a_hypothetical_compressed_box() {
+    // Issue 13, item 9: the shared packing (N = 80, cell H ~4 d) with its scene's loose box
+    // changed to a cube, whose compression to phi ~0.64 would be ~2.5 d high: the packing
+    // exists, so a shear of it must not warn about a box it will never be compressed to.
+    let (_, packing, _) = packing();
+    let dir = workdir("no-box-warning");
+    let mut v = read_json(packing);
+    v["scene"]["system"]["aspect"] = serde_json::json!([1.0, 1.0, 1.0]);
+    std::fs::write(dir.join("cube.json"), v.to_string()).expect("write the packing");
+    let mut args = vec!["shear", "--packing", "cube.json", "--out", "r/"];
+    args.extend(SHORT_RUN);
+    args.extend(["--max-steps", "20"]);
+    let out = softdyn(&dir, &args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "shear failed:\n{stderr}");
+    for line in stderr.lines().filter(|l| l.starts_with("warning")) {
+        for word in ["box", "compress", "height", "system.n", "system.aspect"] {
+            assert!(!line.contains(word), "a remark on the loose box: {line}");
+        }
+    }
 }

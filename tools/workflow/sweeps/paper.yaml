@@ -8,6 +8,11 @@
 # The groups share runs (h0 = 2e-3, tau = 0.5, beta = 1 is in all four; Fig. 2a's h0 are among
 # Fig. 3's), which are computed once: 16 distinct runs per seed, 48 in all, from 8 x 3 = 24
 # packings (one per h0 and seed).
+#
+# The scene is the default, whose loose box [1, 2, 1] ends as a near-cubic cell (9.7 d a side).
+# The stored results (data/results/paper/, docs/results.md) were made when the default loose box
+# was a cube, which ends as a thin 12.2 x 5.7 x 12.2 d cell; to reproduce them, add
+#   --config prepare_args="--aspect 1,1,1"
 name: paper
 softdyn: target/release/softdyn     # relative to the repository root, or absolute
 # results: results/paper            # the default: results/NAME under snakemake's working directory

@@ -6,8 +6,8 @@
 name: tiny
 softdyn: target/release/softdyn     # relative to the repository root, or absolute
 # results: results/tiny             # the default: results/NAME under snakemake's working directory
-# A box twice as tall as wide: at N = 64 a cube would be compressed (only H moves) below twice
-# the interaction range.
+# The default loose box [1, 2, 1] ends near-cubic at N = 64 (a loose cube would be compressed,
+# only H moves, below twice the interaction range, and prepare would refuse it).
 scene: tools/workflow/sweeps/tiny-scene.toml
 n: 64
 kappa: 1.0e-3

@@ -8,8 +8,8 @@ use softdyn_analysis::plot::{
     OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
 };
 use softdyn_analysis::{
-    Analysis, BFit, DeltaOptions, FitLine, RunParams, Series, State, SweepRow, analyze, fit_b,
-    group_by_h0, t_sep_eq5, write_sweep_csv,
+    Analysis, BFit, DEFAULT_H_SEP, DeltaOptions, FitLine, RunParams, Series, State, SweepRow,
+    analyze, fit_b, group_by_h0, t_sep_eq5, write_sweep_csv,
 };
 use softdyn_experiment::shear::{RunRecord, files};
 use std::fmt::Write as _;
@@ -74,11 +74,11 @@ pub struct Args {
     /// Draw gamma.png (one run) or delta_vs_h0.png and gamma_overlay.png (--sweep).
     #[arg(long)]
     pub plot: bool,
-    /// Separation gap h_sep of Eq. (5), in d, for t_sep.
+    /// Separation gap h_sep of Eq. (5), in d, for t_sep (the paper: "of the order of d").
     #[arg(
         long,
         value_name = "D",
-        default_value_t = 0.2,
+        default_value_t = DEFAULT_H_SEP,
         allow_hyphen_values = true
     )]
     pub h_sep: f64,
@@ -165,7 +165,14 @@ pub fn run(args: &Args) -> CmdResult {
     }
     let dir = &args.runs[0];
     let out = args.out.clone().unwrap_or_else(|| dir.join(ANALYSIS));
-    let done = analyze_run(dir, args.beta, &args.fit_options(), &out, args.plot)?;
+    let done = analyze_run(
+        dir,
+        args.beta,
+        &args.fit_options(),
+        args.h_sep,
+        &out,
+        args.plot,
+    )?;
     Ok(report(
         &done.series,
         &done.analysis,
@@ -188,11 +195,13 @@ pub struct RunAnalysis {
 }
 
 /// Analyses the run in `dir` with the options `base` (beta from its run.json unless `beta` is
-/// given), writes the analysis to `out` and, with `plot`, gamma.png beside it.
+/// given), with `t_sep` of Eq. (5) for `h_sep` (d) when run.json gives h0 and kappa, writes the
+/// analysis to `out` and, with `plot`, gamma.png beside it.
 pub fn analyze_run(
     dir: &Path,
     beta: Option<f64>,
     base: &DeltaOptions,
+    h_sep: f64,
     out: &Path,
     plot: bool,
 ) -> Result<RunAnalysis, BoxError> {
@@ -208,7 +217,13 @@ pub fn analyze_run(
     };
     let beta = beta.unwrap_or_else(|| record.as_ref().map_or(1.0, |r| r.protocol.beta));
     let series = Series::from_path(&dir.join(files::SERIES))?;
-    let analysis = analyze(&series, &with_beta(base, beta))?;
+    let mut analysis = analyze(&series, &with_beta(base, beta))?;
+    if let Some(r) = &record {
+        let m = &r.scene.material;
+        if let Ok(t_sep) = t_sep_eq5(m.h0, m.kappa, h_sep) {
+            analysis.set_t_sep(t_sep, h_sep);
+        }
+    }
     analysis.write_json(out)?;
     let mut written = vec![out.to_path_buf()];
     if plot {
@@ -325,6 +340,65 @@ pub fn report(
             }
             Err(e) => {
                 let _ = writeln!(s, "t_sep        - ({e})");
+            }
+        }
+    }
+    if let Some(r) = &a.rate_rise {
+        let at = |t: Option<f64>, g: Option<f64>| match (t, g) {
+            (Some(t), Some(g)) => format!("t = {} t_St (gamma {})", num(t), num(g)),
+            _ => "never".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "rate rise    smoothed over {} t_St: from {} / t_St (t = {}) to the flow rate {} / t_St; half at {}, 90 % at {}",
+            num(r.smoothing),
+            num(r.rate_min),
+            num(r.t_min),
+            num(r.rate_flow),
+            at(r.t_half, r.gamma_half),
+            at(r.t_90, r.gamma_90)
+        );
+    }
+    if let Some(d) = &a.dilation {
+        let by = match (d.t_90, d.gamma_90) {
+            (Some(t), Some(g)) => format!("90 % of it by t = {} t_St (gamma {})", num(t), num(g)),
+            _ => "no dilation to time".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "dilation     H = {} -> {} d ({:+.2} %), {by}",
+            num(d.h_start),
+            num(d.h_end),
+            100.0 * d.relative
+        );
+    }
+    if !a.pair_openings.is_empty() {
+        let _ = writeln!(
+            s,
+            "pairs        half of the pairs load-bearing at t = 0 have opened past (first time, strain, / Delta, / t_sep):"
+        );
+        let t_sep =
+            record.and_then(|r| t_sep_eq5(r.scene.material.h0, r.scene.material.kappa, h_sep).ok());
+        for o in &a.pair_openings {
+            let label = match o.column.as_str() {
+                "open_2h0" => "2 h0",
+                "open_10h0" => "10 h0",
+                _ => "the cut-off",
+            };
+            match o.t {
+                Some(t) => {
+                    let _ = writeln!(
+                        s,
+                        "  {label:<12} t = {} t_St, gamma = {}, t/Delta = {}, t/t_sep = {}",
+                        num(t),
+                        num_or_dash(o.gamma),
+                        num_or_dash(a.delta.map(|d| t / d)),
+                        num_or_dash(t_sep.map(|ts| t / ts))
+                    );
+                }
+                None => {
+                    let _ = writeln!(s, "  {label:<12} never within the run");
+                }
             }
         }
     }

@@ -3,7 +3,9 @@
 use super::CmdResult;
 use crate::output::{BoxError, num};
 use crate::progress;
-use crate::scene_args::{NumericsFlags, PhysicsFlags, SceneFile, overrides, print_warnings};
+use crate::scene_args::{
+    NumericsFlags, PhysicsFlags, SceneFile, overrides, print_prepare_warnings, refuse_unpreparable,
+};
 use softdyn_packing::{PackingSummary, Prepared, Progress, Stage, prepare};
 use softdyn_scene::{Scene, StateKind};
 use std::fmt::Write as _;
@@ -25,6 +27,12 @@ use std::time::Instant;
 ///
 /// Units: lengths in d, stresses in P, times in t_St = 3 pi eta / P.
 ///
+/// The loose box has the shape system.aspect (--aspect; default 1,2,1), and only its height
+/// is compressed, by about phi0/phi, so the default ends as a near cube. A scene whose cell,
+/// compressed to phi = 0.66, would have a side at or below twice the interaction range
+/// (d_max + cutoff + skin) is refused before any simulation, with the smallest N that fits
+/// (N = 44 for the default scene).
+///
 /// Example: softdyn prepare --n 500 --h0 1e-2 --out packing.json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -44,7 +52,8 @@ pub struct Args {
 pub fn run(args: &Args) -> CmdResult {
     let base = args.scene.load(Scene::default)?;
     let scene = overrides(Some(&args.physics), Some(&args.numerics), None).apply(&base)?;
-    print_warnings(&scene);
+    refuse_unpreparable(&scene)?;
+    print_prepare_warnings(&scene);
     let (prepared, wall) = prepare_and_write(&scene, &args.out)?;
     Ok(summary_text(&scene, &prepared, wall, &args.out))
 }

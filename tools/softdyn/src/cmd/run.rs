@@ -6,9 +6,10 @@ use super::prepare::{prepare_and_write, summary_text};
 use super::shear;
 use crate::output::{BoxError, num, print_stdout};
 use crate::scene_args::{
-    NumericsFlags, PhysicsFlags, ProtocolFlags, SceneFile, overrides, print_warnings,
+    NumericsFlags, PhysicsFlags, ProtocolFlags, SceneFile, overrides, print_prepare_warnings,
+    refuse_unpreparable,
 };
-use softdyn_analysis::DeltaOptions;
+use softdyn_analysis::{DEFAULT_H_SEP, DeltaOptions};
 use softdyn_experiment::shear::files;
 use softdyn_scene::{Scene, Snapshot};
 use std::fmt::Write as _;
@@ -28,7 +29,7 @@ use std::time::Instant;
 /// prints every key): a small packing with a large steric length h0 and the `fast` numerics
 /// preset, small enough to finish in about a minute on 2 cores; its N, h0, tau and dt are
 /// printed first. Flags override single keys of the scene. t_sep of Eq. (5) is quoted for
-/// h_sep = 0.2 d.
+/// h_sep = d (the paper: "of the order of d").
 ///
 /// A folder that already holds a run is refused unless --force, which deletes the earlier
 /// run's files (OUT/run/: series.csv, checkpoint.json, final.json, run.json, analysis.json,
@@ -76,8 +77,10 @@ pub fn run(args: &Args) -> CmdResult {
     let scene = o.apply(&base)?;
     let packing = args.out.join("packing.json");
     let run_dir = args.out.join("run");
+    // Refuse a scene that cannot be prepared before touching an earlier run.
+    refuse_unpreparable(&scene)?;
     clear_earlier_run(&run_dir, args.force)?;
-    print_warnings(&scene);
+    print_prepare_warnings(&scene);
     let m = &scene.material;
     print_stdout(&format!(
         "softdyn run: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, dt = {} t_St ({} t_M, preset {}), into {}\n\n[1/3] prepare\n",
@@ -109,6 +112,7 @@ pub fn run(args: &Args) -> CmdResult {
         &run_dir,
         None,
         &DeltaOptions::default(),
+        DEFAULT_H_SEP,
         &run_dir.join(ANALYSIS),
         true,
     )?;
@@ -117,7 +121,7 @@ pub fn run(args: &Args) -> CmdResult {
         &done.series,
         &done.analysis,
         done.record.as_ref(),
-        0.2,
+        DEFAULT_H_SEP,
         &done.written,
     ))?;
 

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 ///                  with its meaning, units and default value. Start a scene from it:
 ///                  softdyn scene --default > my.toml
 ///   --demo         the small embedded scene of `softdyn run` (every key, no comments)
-///   --check FILE   read and validate FILE; print its main values and its warnings.
+///   --check FILE   read and validate FILE; print its main values and its warnings
+///                  (including whether prepare accepts its loose box).
 ///                  A bad file is refused with the file, line, column, key and reason.
 ///
 /// Units: lengths in d, stresses in P, times in t_St = 3 pi eta / P.
@@ -86,7 +87,11 @@ fn check_report(file: &str, scene: &Scene) -> String {
         "  protocol: tau = {} P, beta = {} t_St, t_max = {} t_St, sample every {} t_St, stop at strain {}",
         p.tau, p.beta, p.t_max, p.sample_every, p.stop_strain
     );
-    let warnings = scene.warnings();
+    let mut warnings = scene.warnings();
+    warnings.extend(scene.prepare_warnings());
+    if let Err(e) = scene.check_preparable() {
+        warnings.push(format!("prepare will refuse this scene: {e}"));
+    }
     if warnings.is_empty() {
         let _ = writeln!(s, "no warnings");
     }

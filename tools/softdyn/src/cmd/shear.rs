@@ -23,7 +23,12 @@ use std::time::Instant;
 ///   series.csv       one row every --sample-every t_St: t, gamma, gamma_dot, height,
 ///                    tau_applied, sigma_xy, p_yy, p_xx, p_zz, pairs, kinetic_energy,
 ///                    stored_energy, dissipation_rate (t in t_St, stresses in P, lengths in d,
-///                    energies in P d^3; a header line)
+///                    energies in P d^3; a header line), then how the pairs load-bearing at
+///                    t = 0 (the set S0) separate, checked every step: open_2h0, open_10h0,
+///                    open_cutoff (fractions of S0 whose gap has exceeded 2 h0, 10 h0, the
+///                    cut-off), bearing_fraction, tension_fraction, hertz_fraction (fractions
+///                    of S0 now load-bearing, pulled, with |delta_n| > h), gap_median (median
+///                    h / h0 of S0 within the cut-off), coordination (2 load-bearing pairs / N)
 ///   checkpoint.json  the full state every --checkpoint-every simulated t_St (atomic)
 ///   final.json       the state at the end (same format as a packing: it can be sheared again)
 ///   run.json         scene, protocol, softdyn version, wall time, steps, stop reason

@@ -1,0 +1,255 @@
+//! The loose box and its compressed cell through the `softdyn` binary (issue 13, item 3):
+//! `--aspect`, the refusal of a scene whose compressed cell cannot hold twice the interaction
+//! range (before any simulation, with the smallest N that fits), and small default packings
+//! that come out near-cubic.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// A fresh, empty folder for one test.
+fn workdir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("softdyn-cli-cell-shape")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create the test folder");
+    dir
+}
+
+/// Runs `softdyn ARGS` in `dir`.
+fn softdyn(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_softdyn"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run the softdyn binary")
+}
+
+/// Stdout and stderr of a successful run (the test fails with both otherwise).
+fn ok(dir: &Path, args: &[&str]) -> (String, String) {
+    let out = softdyn(dir, args);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        out.status.success(),
+        "softdyn {args:?} failed ({})\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status
+    );
+    (stdout, stderr)
+}
+
+/// Stderr of a refused run: a non-zero exit status `code`, an `error: ` line, no panic,
+/// nothing on stdout.
+fn fails_with(dir: &Path, args: &[&str], code: i32) -> String {
+    let out = softdyn(dir, args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(code),
+        "softdyn {args:?} should fail with status {code}\nstderr:\n{stderr}"
+    );
+    assert!(
+        stderr.starts_with("error: "),
+        "softdyn {args:?}: stderr should start with `error: `:\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "softdyn {args:?} panicked:\n{stderr}"
+    );
+    assert!(out.stdout.is_empty(), "softdyn {args:?} printed on stdout");
+    stderr
+}
+
+/// The cell `[Lx, H, Lz]` of a state file.
+fn cell(state: &Path) -> [f64; 3] {
+    let text = std::fs::read_to_string(state).expect("read the packing");
+    let v: Value = serde_json::from_str(&text).expect("parse the packing");
+    let c = &v["cell"];
+    ["lx", "height", "lz"].map(|k| c[k].as_f64().expect("a cell side"))
+}
+
+fn elongation(sides: [f64; 3]) -> f64 {
+    let lo = sides.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = sides.iter().copied().fold(0.0, f64::max);
+    hi / lo
+}
+
+#[test]
+fn a_too_small_scene_is_refused_at_once_with_the_smallest_n() {
+    let dir = workdir("refused");
+    // Today's default scene (faithful, skin 0.1: 2 x 1.55 d) with 40 particles: the cell
+    // compressed to phi = 0.66 would be 3.01 d high.
+    let start = Instant::now();
+    let err = fails_with(&dir, &["prepare", "--n", "40", "--out", "sub/p.json"], 1);
+    let elapsed = start.elapsed();
+    for part in [
+        "system.n = 40 is too small",
+        "system.aspect = [1, 2, 1]",
+        "3.311 x 3.01 x 3.311 d",
+        "2 (d_max + cutoff + skin) = 3.1 d",
+        "the smallest N that fits with this aspect and size distribution is 44",
+    ] {
+        assert!(err.contains(part), "`{part}` not in:\n{err}");
+    }
+    assert!(
+        elapsed < Duration::from_secs(5),
+        "refused after {elapsed:?}, not before the work"
+    );
+    assert!(!dir.join("sub").exists(), "no output folder or file");
+    // A loose cube (--aspect 1,1,1, the old default) needs 175 particles: 100 are refused.
+    let err = fails_with(
+        &dir,
+        &[
+            "prepare", "--n", "100", "--aspect", "1,1,1", "--out", "p.json",
+        ],
+        1,
+    );
+    assert!(
+        err.contains("system.aspect = [1, 1, 1]") && err.contains("is 175"),
+        "{err}"
+    );
+    // The fast preset's larger skin (2 x 1.6 d) needs 49.
+    let err = fails_with(
+        &dir,
+        &[
+            "prepare", "--n", "48", "--preset", "fast", "--out", "p.json",
+        ],
+        1,
+    );
+    assert!(err.contains("is 49"), "{err}");
+    // So few that even the loose box is too small: the same smallest N, from the validation.
+    let err = fails_with(&dir, &["prepare", "--n", "8", "--out", "p.json"], 1);
+    assert!(err.contains("--n") && err.contains("is 44"), "{err}");
+    assert!(!dir.join("p.json").exists());
+
+    // `run` refuses too, before touching an earlier run even with --force.
+    std::fs::create_dir_all(dir.join("out/run")).expect("mkdir");
+    std::fs::write(dir.join("out/run/series.csv"), "t,gamma\n").expect("write");
+    let err = fails_with(&dir, &["run", "--n", "40", "--force", "--out", "out"], 1);
+    assert!(err.contains("system.n = 40 is too small"), "{err}");
+    assert!(
+        dir.join("out/run/series.csv").exists(),
+        "the earlier run is kept"
+    );
+    assert!(!dir.join("out/packing.json").exists());
+
+    // `scene --check` says that prepare would refuse the file.
+    std::fs::write(dir.join("small.toml"), "[system]\nn = 40\n").expect("write");
+    let (check, _) = ok(&dir, &["scene", "--check", "small.toml"]);
+    assert!(
+        check.contains("prepare will refuse this scene") && check.contains("is 44"),
+        "{check}"
+    );
+}
+
+#[test]
+fn bad_aspect_values_are_refused_naming_the_flag() {
+    let dir = workdir("bad-aspect");
+    // Malformed or non-positive ratios: clap's usage error (status 2).
+    for (value, why) in [
+        ("1,2", "expected three ratios LX,H,LZ"),
+        ("1,2,3,4", "expected three ratios LX,H,LZ"),
+        ("", "expected three ratios LX,H,LZ"),
+        ("1,x,1", "H = 'x' is not a number"),
+        ("1,0,1", "H = 0 must be a positive finite number"),
+        ("-1,2,1", "LX = -1 must be a positive finite number"),
+        ("1,2,inf", "LZ = inf must be a positive finite number"),
+        ("nan,2,1", "LX = nan must be a positive finite number"),
+    ] {
+        for cmd in ["prepare", "run"] {
+            let args = [cmd, "--aspect", value, "--out", "x"];
+            let err = fails_with(&dir, &args, 2);
+            assert!(
+                err.contains("--aspect") && err.contains(why),
+                "{args:?}: `{why}` not in:\n{err}"
+            );
+        }
+    }
+    // Well-formed but too elongated for the scene: the scene's check, naming the flag.
+    let err = fails_with(
+        &dir,
+        &["prepare", "--aspect", "1,40,1", "--out", "p.json"],
+        1,
+    );
+    assert!(
+        err.contains("command-line option --aspect: system.aspect must not be more elongated"),
+        "{err}"
+    );
+    assert!(!dir.join("x").exists() && !dir.join("p.json").exists());
+}
+
+#[test]
+fn a_loose_cube_is_a_remark_on_its_thin_cell_with_the_cubic_aspect() {
+    let dir = workdir("thin");
+    // The old default: a loose cube of 1000, which ends as a 12.2 x 6.1 x 12.2 d slab.
+    std::fs::write(
+        dir.join("cube.toml"),
+        "[system]\naspect = [1.0, 1.0, 1.0]\n",
+    )
+    .expect("write");
+    let (check, _) = ok(&dir, &["scene", "--check", "cube.toml"]);
+    assert!(
+        check.contains("warning: system.aspect = [1, 1, 1]")
+            && check.contains("12.2 x 6.099 x 12.2 d")
+            && check.contains("system.aspect = [1, 2, 1] gives a near-cubic cell"),
+        "{check}"
+    );
+    // The default scene has no remark.
+    let (default, _) = ok(&dir, &["scene", "--default"]);
+    std::fs::write(dir.join("default.toml"), default).expect("write");
+    let (check, _) = ok(&dir, &["scene", "--check", "default.toml"]);
+    assert!(check.contains("no warnings"), "{check}");
+}
+
+#[test]
+fn the_help_of_prepare_and_run_documents_aspect() {
+    let dir = workdir("help");
+    for cmd in ["prepare", "run"] {
+        let (help, _) = ok(&dir, &[cmd, "--help"]);
+        assert!(help.contains("--aspect <LX,H,LZ>"), "{cmd}:\n{help}");
+    }
+}
+
+#[test]
+#[ignore = "release-mode physics test: cargo test --release -- --ignored"]
+fn prepare_n48_with_the_default_scene_gives_a_near_cubic_cell() {
+    let dir = workdir("n48");
+    let (summary, stderr) = ok(&dir, &["prepare", "--n", "48", "--out", "p48.json"]);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let sides = cell(&dir.join("p48.json"));
+    assert!(
+        elongation(sides) <= 1.25,
+        "cell {sides:?} is not near-cubic\n{summary}"
+    );
+    // Above twice the interaction range (3.1 d), as the refusal's estimate promised.
+    assert!(sides.iter().all(|&s| s > 3.1), "{sides:?}");
+}
+
+#[test]
+#[ignore = "release-mode physics test: cargo test --release -- --ignored"]
+fn aspect_shapes_the_loose_box_that_prepare_compresses() {
+    let dir = workdir("aspect");
+    // A loose box three times as tall as wide, with large steric gaps (fast to prepare): the
+    // sides keep Lx = Lz, H is compressed by phi0/phi alone.
+    let args = [
+        "prepare", "--n", "100", "--h0", "0.1", "--preset", "fast", "--aspect", "1,3,1.5", "--out",
+        "p.json",
+    ];
+    let (summary, stderr) = ok(&dir, &args);
+    // Far from a cube: the loose-box remark names the aspect that gives one.
+    assert!(
+        stderr.contains("system.aspect = [1, 3, 1.5]")
+            && stderr.contains("system.aspect = [1, 2, 1] gives a near-cubic cell"),
+        "{stderr}"
+    );
+    let [lx, h, lz] = cell(&dir.join("p.json"));
+    assert!((lz / lx - 1.5).abs() < 1e-12, "Lz / Lx = {}", lz / lx);
+    // phi0 = 0.3 over phi ~0.45-0.66: H / Lx = 3 * 0.3 / phi in 1.36 .. 2.
+    assert!(
+        (1.3..2.1).contains(&(h / lx)),
+        "H / Lx = {}\n{summary}",
+        h / lx
+    );
+}
