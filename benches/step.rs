@@ -10,7 +10,10 @@
 //! Each case with all modes (`FullModel`, sliding and rotation) and the normal mode alone
 //! (`NormalModel`), in rayon pools of 1 and 2 threads. Throughput = pairs within the cut-off
 //! (pair updates per step). Also the shear run's per-step tracking of the initially
-//! load-bearing pairs beside the step it follows. Results: docs/parts/performance-integrator.md.
+//! load-bearing pairs beside the step it follows, and (issue 12) the step at the `fast`
+//! numerics, the default, at N = 1e3, 1e4 and 1e5 with the 2-thread / 1-thread speed-up, the
+//! cost per particle-step and the memory per particle printed (`step_fast_*`; throughput in
+//! particles). Results: docs/parts/performance-integrator.md.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -24,14 +27,20 @@ use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Sc
 use softdyn::experiment::Simulation;
 use softdyn::experiment::separation::SeparationTracker;
 use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
-use softdyn::scene::TrackedPairRecord;
+use softdyn::scene::{FAST, TrackedPairRecord};
 
 const CUTOFF: f64 = 0.25;
 const SKIN: f64 = 0.1;
 const TI: f64 = 0.1;
 
-/// A jittered FCC packing of `4 nx ny nz` spheres (see the module docs).
+/// A jittered FCC packing of `4 nx ny nz` spheres (see the module docs), in a cell built for
+/// the skin [`SKIN`].
 fn fcc(cells: [usize; 3], seed: u64) -> (Particles, Cell) {
+    fcc_skin(cells, seed, SKIN)
+}
+
+/// [`fcc`] in a cell built for the Verlet skin `skin`.
+fn fcc_skin(cells: [usize; 3], seed: u64, skin: f64) -> (Particles, Cell) {
     let (a_nn, d_min, d_max, jitter) = (1.09, 0.92, 1.08, 0.003);
     let mut rng = Pcg64::seed_from_u64(seed);
     let a = a_nn * std::f64::consts::SQRT_2;
@@ -57,7 +66,7 @@ fn fcc(cells: [usize; 3], seed: u64) -> (Particles, Cell) {
         .map(|_| 0.5 * rng.random_range(d_min..=d_max))
         .collect();
     let l = |n: usize| n as f64 * a;
-    let cell = Cell::new(l(cells[0]), l(cells[1]), l(cells[2]), d_max + CUTOFF + SKIN).unwrap();
+    let cell = Cell::new(l(cells[0]), l(cells[1]), l(cells[2]), d_max + CUTOFF + skin).unwrap();
     (Particles::spheres(x, radii, TI), cell)
 }
 
@@ -111,6 +120,113 @@ fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
     group.finish();
 }
 
+/// The `fast` preset's numerics (`softdyn_scene::FAST`: stiffness-scaled Verlet, implicit
+/// contacts, its `dt / t_M` and skin).
+fn fast_numerics(material: &Material) -> Numerics {
+    Numerics {
+        particle_scheme: ParticleScheme::Scaled,
+        contact_scheme: Scheme::Implicit,
+        dt: FAST.dt_over_tm * material.maxwell_time(),
+        neighbours: NeighbourParams::new(CUTOFF, FAST.skin).unwrap(),
+        verify_list: false,
+    }
+}
+
+/// Resident memory of this process, in bytes (Linux; 0 elsewhere).
+fn resident_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| 1024 * kb)
+}
+
+/// The step at the `fast` numerics (the default; the cell under `P = 1` and the shear stress
+/// ramp of the creep test) at N = 1e3, 1e4 and 1e5, in pools of 1 and 2 threads (goals 3 and
+/// 4 of issue 12). Besides criterion's medians it prints, per N, the cost per particle-step
+/// and the 2-thread / 1-thread speed-up from interleaved timings (rounds of 1-thread and
+/// 2-thread steps alternated, so that a change of load hits both), and the memory per
+/// particle (resident memory added by building the system, pair states and list included).
+fn bench_fast<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
+    let material = *model.material();
+    let mut group = c.benchmark_group(format!("step_fast_{name}"));
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    let pools: Vec<rayon::ThreadPool> = [1, 2]
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+        })
+        .collect();
+    for (n, cells) in [
+        (1000, [5, 5, 10]),
+        (10000, [10, 10, 25]),
+        (100000, [25, 25, 40]),
+    ] {
+        let before = resident_bytes();
+        let (p, cell) = fcc_skin(cells, 17, FAST.skin);
+        let drive = CellDrive {
+            pressure: Some(1.0),
+            shear: Some(ShearStress::Ramp {
+                tau_f: 0.5,
+                beta: 1.0,
+            }),
+            response_time: 0.25 * TI,
+        };
+        let mut base = System::new(model, p, cell, drive, fast_numerics(&material)).unwrap();
+        base.run(5).unwrap();
+        let bytes = resident_bytes().saturating_sub(before) as f64 / n as f64;
+        let pairs = base.observables().pairs;
+        eprintln!(
+            "step_fast_{name} N = {n}: {pairs} pairs within the cut-off, memory {bytes:.0} B per \
+             particle (resident, system built)"
+        );
+        group.throughput(Throughput::Elements(n as u64));
+        for (threads, pool) in [1, 2].iter().zip(&pools) {
+            let mut s = base.clone();
+            group.bench_with_input(
+                BenchmarkId::new(format!("{threads}_threads"), n),
+                &n,
+                |b, _| pool.install(|| b.iter(|| black_box(&mut s).step().unwrap())),
+            );
+        }
+        // Interleaved rounds for the speed-up: the median over rounds of each pool's time.
+        let mut s = [base.clone(), base.clone()];
+        let steps = (20_000 / n).max(1) as u64;
+        let mut times = [Vec::new(), Vec::new()];
+        for _ in 0..15 {
+            for k in 0..2 {
+                let t = std::time::Instant::now();
+                pools[k].install(|| s[k].run(steps).unwrap());
+                times[k].push(t.elapsed().as_secs_f64() / steps as f64);
+            }
+        }
+        for t in &mut times {
+            t.sort_by(f64::total_cmp);
+        }
+        let (t1, t2) = (times[0][7], times[1][7]);
+        eprintln!(
+            "step_fast_{name} N = {n}: 1 thread {:.3} ms/step ({:.0} ns per particle-step), \
+             2 threads {:.3} ms/step: speed-up {:.2}x",
+            1e3 * t1,
+            1e9 * t1 / n as f64,
+            1e3 * t2,
+            t1 / t2
+        );
+        // Same state whatever the thread count (every step is deterministic).
+        assert_eq!(s[0].particles.position, s[1].particles.position);
+    }
+    group.finish();
+}
+
 /// The creep test's system at N = 1000 (the jittered FCC packing of the module docs) after 5
 /// steps: the cell at constant `P = 1` with `t_cell = t_i / 4`, the shear stress ramping to
 /// `tau = 0.5` with `beta = 1`, the given schemes and `dt = dt_over_tm t_M`.
@@ -143,8 +259,9 @@ fn creep_system<M: ContactModel>(
 }
 
 /// One step of the creep experiment (issue 5): N = 1000, all modes, the cell driven at constant
-/// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics and the `fast`
-/// preset (Verlet, implicit contacts, `dt = 10 t_M`), 1 thread.
+/// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics, the `fast` preset
+/// before issue 12 (Verlet, implicit contacts, `dt = 10 t_M`) and the `fast` preset now
+/// (stiffness-scaled Verlet, implicit contacts, `softdyn_scene::FAST.dt_over_tm`), 1 thread.
 fn bench_shear(c: &mut Criterion, material: Material) {
     let mut group = c.benchmark_group("shear_step_all_modes");
     group.sample_size(10);
@@ -157,7 +274,18 @@ fn bench_shear(c: &mut Criterion, material: Material) {
         .unwrap();
     for (name, particle_scheme, contact_scheme, dt_over_tm) in [
         ("faithful", ParticleScheme::Gear, Scheme::Explicit, 0.2),
-        ("fast", ParticleScheme::Verlet, Scheme::Implicit, 10.0),
+        (
+            "verlet_10tm",
+            ParticleScheme::Verlet,
+            Scheme::Implicit,
+            10.0,
+        ),
+        (
+            "fast",
+            ParticleScheme::Scaled,
+            Scheme::Implicit,
+            FAST.dt_over_tm,
+        ),
     ] {
         let s = creep_system(model, material, particle_scheme, contact_scheme, dt_over_tm);
         let mut s = s;
@@ -222,6 +350,12 @@ fn benches(c: &mut Criterion) {
         FullModel::new(material, Modes::ALL).unwrap(),
     );
     bench_model(c, "normal", NormalModel::new(material).unwrap());
+    bench_fast(
+        c,
+        "all_modes",
+        FullModel::new(material, Modes::ALL).unwrap(),
+    );
+    bench_fast(c, "normal", NormalModel::new(material).unwrap());
 }
 
 criterion_group!(step, benches);

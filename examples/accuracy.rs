@@ -132,6 +132,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.numerics.set_preset(Preset::Custom);
         scene.numerics.particle_scheme = match f[0] {
             "verlet" => ParticleScheme::Verlet,
+            "scaled" => ParticleScheme::Scaled,
             _ => ParticleScheme::Gear,
         };
         scene.numerics.contact_scheme = match f[1] {

@@ -4,11 +4,14 @@
 # resumed from its checkpoint to the same bytes, and dry-runs the paper's full sweep.
 #
 #   bash tools/workflow/ci.sh            (from anywhere; needs target/release/softdyn)
+#   bash tools/workflow/ci.sh --venv     only install (or reuse) the venv, with meshio for the
+#                                        ParaView read-back test of the cargo tests (.ci/run
+#                                        runs this before them)
 #
 # It builds nothing: run `cargo build --release -p softdyn-cli` first. Environment:
 #   SOFTDYN=PATH            the binary to use (default target/release/softdyn)
 #   SNAKEMAKE_VENV=DIR      the venv (default target/snakemake-venv; reused when its Snakemake
-#                           is the pinned version of tools/workflow/requirements.txt)
+#                           and meshio are the pinned versions of tools/workflow/requirements.txt)
 #   WORKFLOW_CI_DIR=DIR     scratch working directory (default target/workflow-ci; wiped)
 #   PYTHON=python3          the interpreter the venv is made from (3.11 or newer)
 # Prints one line per check and `workflow: N passed, M failed`; exits non-zero on any failure.
@@ -22,6 +25,8 @@ VENV="${SNAKEMAKE_VENV:-$ROOT/target/snakemake-venv}"
 WORK="${WORKFLOW_CI_DIR:-$ROOT/target/workflow-ci}"
 PYTHON="${PYTHON:-python3}"
 CORES=2
+VENV_ONLY=""
+if [ "${1:-}" = "--venv" ]; then VENV_ONLY=1; fi
 
 passed=0
 failed=0
@@ -56,24 +61,28 @@ die() {
 }
 
 # --- the binary ------------------------------------------------------------------------------
-say "softdyn binary: $SOFTDYN"
-if [ ! -x "$SOFTDYN" ]; then
-    die "no executable softdyn at $SOFTDYN: build it first with 'cargo build --release -p softdyn-cli' (this script builds nothing)"
-fi
-for sub in prepare shear analyze; do
-    if ! "$SOFTDYN" "$sub" --help > /dev/null 2>&1; then
-        die "$SOFTDYN has no '$sub' subcommand: rebuild it with 'cargo build --release -p softdyn-cli'"
+if [ -z "$VENV_ONLY" ]; then
+    say "softdyn binary: $SOFTDYN"
+    if [ ! -x "$SOFTDYN" ]; then
+        die "no executable softdyn at $SOFTDYN: build it first with 'cargo build --release -p softdyn-cli' (this script builds nothing)"
     fi
-done
-ok "softdyn has prepare, shear and analyze ($("$SOFTDYN" --version))"
+    for sub in prepare shear analyze; do
+        if ! "$SOFTDYN" "$sub" --help > /dev/null 2>&1; then
+            die "$SOFTDYN has no '$sub' subcommand: rebuild it with 'cargo build --release -p softdyn-cli'"
+        fi
+    done
+    ok "softdyn has prepare, shear and analyze ($("$SOFTDYN" --version))"
+fi
 
 # --- snakemake in a venv ---------------------------------------------------------------------
 PIN="$(grep -E '^snakemake==' "$WF/requirements.txt" | head -n 1 | cut -d= -f3)"
+MESHIO_PIN="$(grep -E '^meshio==' "$WF/requirements.txt" | head -n 1 | cut -d= -f3)"
 SNAKEMAKE="$VENV/bin/snakemake"
 have="$("$SNAKEMAKE" --version 2> /dev/null || true)"
-if [ "$have" = "$PIN" ]; then
-    install_s="reused $VENV (snakemake $have)"
-    ok "snakemake $have already in $VENV"
+have_meshio="$("$VENV/bin/python" -c 'import meshio; print(meshio.__version__)' 2> /dev/null || true)"
+if [ "$have" = "$PIN" ] && [ "$have_meshio" = "$MESHIO_PIN" ]; then
+    install_s="reused $VENV (snakemake $have, meshio $have_meshio)"
+    ok "snakemake $have and meshio $have_meshio already in $VENV"
 else
     say "installing snakemake $PIN into $VENV (from PyPI)"
     if ! command -v "$PYTHON" > /dev/null; then
@@ -92,10 +101,16 @@ else
     fi
     have="$("$SNAKEMAKE" --version 2> /dev/null || true)"
     if [ "$have" != "$PIN" ]; then die "snakemake --version says '$have' after installing $PIN"; fi
-    install_s="$((SECONDS - t0)) s (python -m venv + pip install snakemake==$PIN)"
-    ok "installed snakemake $have in $((SECONDS - t0)) s"
+    have_meshio="$("$VENV/bin/python" -c 'import meshio; print(meshio.__version__)' 2> /dev/null || true)"
+    if [ "$have_meshio" != "$MESHIO_PIN" ]; then die "meshio is '$have_meshio' after installing $MESHIO_PIN"; fi
+    install_s="$((SECONDS - t0)) s (python -m venv + pip install snakemake==$PIN meshio==$MESHIO_PIN)"
+    ok "installed snakemake $have and meshio $have_meshio in $((SECONDS - t0)) s"
 fi
 PY="$VENV/bin/python"
+if [ -n "$VENV_ONLY" ]; then
+    say "venv ready: $PY (for the cargo tests: SOFTDYN_PYTHON=$PY)"
+    exit 0
+fi
 
 smk() { # smk WORKDIR SWEEPFILE ARGS...: snakemake on the workflow with a sweep file
     local dir="$1" sweep="$2"

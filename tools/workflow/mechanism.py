@@ -5,6 +5,10 @@ deviation over seeds of every creep-time reading and of the pairs' half-opening 
 strains; and the fit Delta = b t_sep of Eq. (5) for each reading.
 
     python3 tools/workflow/mechanism.py data/results/paper-normal/runs/*/ [--h-sep 1] [--csv OUT]
+    python3 tools/workflow/mechanism.py data/results/paper-normal/runs/*/ --verdict [--h-sep 1]
+
+--verdict prints instead the markdown rows of docs/results.md's verdict table: for each reading
+and modes, one row with the test of each of the paper's claims (defined in verdict() below).
 
 The readings (softdyn analyze, docs/model.md "Analysis"):
   lines      the two-line Delta of the whole run (the paper's Fig. 2b), flowing runs only
@@ -112,11 +116,137 @@ COLUMNS = [
 ]
 
 
+# The paper's claims, each with the test applied to one reading (T: the creep time read, one
+# value per run; per-h0 values are means over seeds):
+#   b ~ 3        the fit b over the Fig. 3 runs (tau 0.5, beta 1), with the spread of per-h0
+#                mean T/t_sep (max/min): reproduced if 2 <= b <= 4.5 and max/min <= 2
+#   ln(1/h0)     above the crossover h0 >= kappa^(2/3) (4 points): the max/min of per-h0
+#                T/t_sep there: reproduced if <= 1.5
+#   h0^-2        below it: the exponent of T between the two smallest h0 with a reading, against
+#                t_sep's own exponent there (-1.75 between 8e-4 and 2e-3 with h_sep = d):
+#                reproduced if within 25 % of it
+#   tau          T(tau) / T(0.5) at h0 = 2e-3 for every tau in 0.2..1 with a reading:
+#                reproduced if all in [0.75, 1.33] and at least two tau have one
+#   beta         T(beta = 2) / T(beta = 0.5) at h0 = 2e-3: reproduced if in [0.8, 1.25]
+#   arrest       the largest tau arrested (strain < 0.3 at the end) and the smallest that flows
+#                (strain >= 1): reproduced if the boundary lies within 0.15..0.3
+CLAIM_TOL = {"b": (2.0, 4.5), "spread": 2.0, "log": 1.5, "hertz": 0.25, "tau": (0.75, 1.33),
+             "beta": (0.8, 1.25), "arrest": (0.15, 0.3)}
+
+
+def group_mean(rows, key):
+    vals = [r[key] for r in rows if r[key] is not None]
+    return sum(vals) / len(vals) if vals else None
+
+
+def seeds_sd(rows, key):
+    m, sd, n = mean_sd([r[key] for r in rows])
+    return sd
+
+
+def verdict(rows, key, h_sep):
+    """One markdown row of tests for reading `key` over `rows` (one modes, kappa 1e-3)."""
+    yes = lambda ok: "**yes**" if ok else "no"
+    cells = []
+    fig3 = [r for r in rows if r["tau"] == 0.5 and r["beta"] == 1 and r["kappa"] == 1e-3]
+    by_h0 = {}
+    for r in fig3:
+        by_h0.setdefault(r["h0"], []).append(r)
+    ratio = {}
+    for h0, g in by_h0.items():
+        m = group_mean(g, key)
+        if m is not None:
+            ratio[h0] = m / t_sep(h0, 1e-3, h_sep)
+    f = fit_b(fig3, key, h_sep)
+    if f and len(ratio) >= 2:
+        b, se, s, n = f
+        spread = max(ratio.values()) / min(ratio.values())
+        ok = CLAIM_TOL["b"][0] <= b <= CLAIM_TOL["b"][1] and spread <= CLAIM_TOL["spread"]
+        se_txt = f" ± {se:.2g}" if se is not None else ""
+        cells.append(f"b = {b:.2f}{se_txt}, T/t_sep {min(ratio.values()):.2g}-"
+                     f"{max(ratio.values()):.2g} over {len(ratio)} h0: {yes(ok)}")
+    else:
+        cells.append("-")
+    cross = 1e-3 ** (2.0 / 3.0)
+    above = {h: v for h, v in ratio.items() if h >= cross * (1 - 1e-9)}
+    if len(above) >= 2:
+        sp = max(above.values()) / min(above.values())
+        cells.append(f"max/min T/t_sep {sp:.2g} ({len(above)} h0): {yes(sp <= CLAIM_TOL['log'])}")
+    else:
+        cells.append("-")
+    below = sorted(h for h in ratio if h < cross * (1 - 1e-9))
+    if len(below) >= 2:
+        h1, h2 = below[0], below[1] if len(below) < 3 else below[2]
+        t1, t2 = (group_mean(by_h0[h], key) for h in (h1, h2))
+        e = math.log(t2 / t1) / math.log(h2 / h1)
+        es = math.log(t_sep(h2, 1e-3, h_sep) / t_sep(h1, 1e-3, h_sep)) / math.log(h2 / h1)
+        ok = abs(e - es) <= CLAIM_TOL["hertz"] * abs(es)
+        cells.append(f"exponent {e:.2f} ({h1:g}-{h2:g}; t_sep {es:.2f}): {yes(ok)}")
+    else:
+        cells.append("-")
+    at = [r for r in rows if r["h0"] == 2e-3 and r["beta"] == 1 and r["kappa"] == 1e-3]
+    ref = group_mean([r for r in at if r["tau"] == 0.5], key)
+    taus = sorted({r["tau"] for r in at if 0.2 <= r["tau"] <= 1.0 and r["tau"] != 0.5})
+    rs = []
+    for t in taus:
+        m = group_mean([r for r in at if r["tau"] == t], key)
+        if m is not None and ref:
+            rs.append((t, m / ref))
+    if rs:
+        lo, hi = CLAIM_TOL["tau"]
+        ok = len(rs) >= 2 and all(lo <= x <= hi for _, x in rs)
+        cells.append(", ".join(f"{x:.2f} ({t:g})" for t, x in rs) + f": {yes(ok)}")
+    else:
+        cells.append("-")
+    bt = [r for r in rows if r["h0"] == 2e-3 and r["tau"] == 0.5 and r["kappa"] == 1e-3]
+    b2 = group_mean([r for r in bt if r["beta"] == 2], key)
+    b05 = group_mean([r for r in bt if r["beta"] == 0.5], key)
+    if b2 and b05:
+        x = b2 / b05
+        cells.append(f"{x:.2f}: {yes(CLAIM_TOL['beta'][0] <= x <= CLAIM_TOL['beta'][1])}")
+    else:
+        cells.append("-")
+    return cells
+
+
+def arrest_cell(rows):
+    at = [r for r in rows if r["h0"] == 2e-3 and r["beta"] == 1 and r["kappa"] == 1e-3]
+    taus = sorted({r["tau"] for r in at})
+    arrested = [t for t in taus if all(r["final_strain"] < 0.3 for r in at if r["tau"] == t)]
+    flowing = [t for t in taus if all(r["final_strain"] >= 1.0 for r in at if r["tau"] == t)]
+    if not arrested or not flowing:
+        return "-"
+    a, f = max(arrested), min(flowing)
+    lo, hi = CLAIM_TOL["arrest"]
+    ok = lo <= a and f <= hi
+    return f"arrested <= {a:g}, flows >= {f:g}: {'**yes**' if ok else 'no'}"
+
+
+def print_verdict(rows, h_sep):
+    names = {"lines": "two lines, whole run", "rise_half": "rate rise, half",
+             "rise_90": "rate rise, 90 %", "t_open_2h0": "half of S0 past 2 h0"}
+    print(f"| modes | reading (h_sep = {h_sep:g} d) | b ~ 3 over all h0 | ln(1/h0) above "
+          "crossover | h0^-2 below | Delta(tau)/Delta(0.5), tau 0.2-1 | Delta(beta 2)/"
+          "Delta(beta 0.5) | arrest near 0.2 P | seeds |")
+    print("|" + "---|" * 9)
+    for modes in sorted({r["modes"] for r in rows}):
+        sub = [r for r in rows if r["modes"] == modes]
+        seeds = len({r["seed"] for r in sub})
+        for k, name in names.items():
+            if all(r[k] is None for r in sub):
+                continue
+            cells = verdict(sub, k, h_sep)
+            print(f"| {modes} | {name} | " + " | ".join(cells)
+                  + f" | {arrest_cell(sub)} | {seeds} |")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders (run.json + analysis.json)")
     p.add_argument("--h-sep", type=float, default=1.0, help="h_sep of Eq. (5), in d")
     p.add_argument("--csv", help="write the per-group table to this CSV file")
+    p.add_argument("--verdict", action="store_true",
+                   help="print the verdict table's markdown rows instead")
     args = p.parse_args()
     rows = []
     for d in args.runs:
@@ -126,6 +256,9 @@ def main():
             print(f"skipping {d}: {e}", file=sys.stderr)
     if not rows:
         sys.exit("no run folder could be read")
+    if args.verdict:
+        print_verdict(rows, args.h_sep)
+        return
     groups = {}
     for r in rows:
         groups.setdefault((r["modes"], r["kappa"], r["h0"], r["tau"], r["beta"]), []).append(r)

@@ -47,8 +47,10 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
 
-/// Version of the `analysis.json` schema written by [`Analysis::write_json`].
-pub const ANALYSIS_SCHEMA_VERSION: u32 = 1;
+/// Version of the `analysis.json` schema written by [`Analysis::write_json`]: 2 since the
+/// half-opening times, the rate-rise and the dilation readings (issue 11); a stored analysis of
+/// another version is redone by `softdyn analyze --sweep` when its series is there.
+pub const ANALYSIS_SCHEMA_VERSION: u32 = 2;
 
 /// Parameters of the Delta extraction (see the module documentation for where each enters).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -300,6 +302,11 @@ pub struct Analysis {
     /// The dilation of the cell ([`crate::dilation`]; `None` for a series without heights).
     #[serde(default)]
     pub dilation: Option<Dilation>,
+    /// Why the run analysed is unfinished (killed, still running, failed), as its run folder
+    /// says; set by the caller (`softdyn analyze` reads run.json). `None`: finished, or not
+    /// known (a bare series); left out of the JSON then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unfinished: Option<String>,
 }
 
 impl Analysis {
@@ -445,6 +452,7 @@ fn analyze_strain(series: &Series, options: &DeltaOptions) -> Result<Analysis, A
         h_sep: None,
         rate_rise: None,
         dilation: None,
+        unfinished: None,
     };
     for op in &out.pair_openings {
         let slot = match op.column.as_str() {

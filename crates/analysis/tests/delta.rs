@@ -369,7 +369,7 @@ fn analysis_json_has_the_schema_and_round_trips() {
         assert!(v["flow_line"][key].is_number(), "{key}");
     }
     assert_eq!(v["quality"], "good");
-    assert_eq!(v["version"], 1);
+    assert_eq!(v["version"], softdyn_analysis::ANALYSIS_SCHEMA_VERSION);
     assert_eq!(Analysis::from_json("x", &text).unwrap(), flowing);
 
     let straight = CreepFlowCurve {

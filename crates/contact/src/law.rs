@@ -23,6 +23,8 @@ pub(crate) struct Law {
     pub(crate) c_poiseuille: f64,
     /// Couette prefactor `pi eta`.
     pub(crate) c_couette: f64,
+    /// `1 / (pi eta)`.
+    pub(crate) inv_c_couette: f64,
     /// `1 / h0`.
     pub(crate) inv_h0: f64,
     /// `alpha`.
@@ -31,6 +33,20 @@ pub(crate) struct Law {
     pub(crate) alpha_int: i32,
     /// `1 / (alpha - 1)`, for the steric energy.
     pub(crate) inv_alpha_m1: f64,
+}
+
+/// The normal parts at a gap found by [`Law::solve_fixed_geometry`], with the reciprocals the
+/// implicit update reuses (`1/h`, `1/s`, `1/zeta`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ImplicitParts {
+    /// The normal parts.
+    pub(crate) p: NormalParts,
+    /// `1 / h`.
+    pub(crate) inv_h: f64,
+    /// `1 / s`, `s = h + |delta_n|`.
+    pub(crate) inv_s: f64,
+    /// `1 / zeta`.
+    pub(crate) inv_zeta: f64,
 }
 
 /// The normal-mode quantities at one state.
@@ -62,6 +78,7 @@ impl Law {
             young: material.young,
             c_poiseuille: 1.5 * PI * material.viscosity,
             c_couette: PI * material.viscosity,
+            inv_c_couette: 1.0 / (PI * material.viscosity),
             inv_h0: 1.0 / material.h0,
             alpha,
             alpha_int,
@@ -104,6 +121,7 @@ impl Law {
     /// `c = r - (R_i + R_j)`. With `s = h + |c - h|`, `s' = 0` in tension (`h < c`) and `2` in
     /// compression; `N = E a (c - h) + F_dir`, `N' = E a' (c - h) - E a - alpha F_dir / h`,
     /// `1/zeta = h^3 / (C d^2 s^2)`, `(1/zeta)' = (1/zeta)(3/h - 2 s'/s)`.
+    #[cfg_attr(not(test), allow(dead_code))]
     #[inline]
     pub(crate) fn rate_fixed_geometry(&self, h: f64, c: f64, d: f64, f_conf: f64) -> (f64, f64) {
         let dn = c - h;
@@ -120,6 +138,137 @@ impl Law {
         let inv_zeta = h * h * h / (self.c_poiseuille * d * d * s * s);
         let dinv_zeta = inv_zeta * (3.0 / h - 2.0 * ds / s);
         (num * inv_zeta, dnum * inv_zeta + num * dinv_zeta)
+    }
+
+    /// The normal-mode quantities at gap `h` and fixed centre distance `c = r - (R_i + R_j)`
+    /// (`delta_n = c - h`), with `dv_n/dh` (as in [`Law::rate_fixed_geometry`]): the evaluation
+    /// of the implicit update's Newton solver, whose last one is the response's normal part.
+    /// Three divisions (`1/h`, `1/s`, `1/zeta`) and one square root; `F_dir` from `(h0/h)^alpha`.
+    #[inline(always)]
+    pub(crate) fn parts_fixed_geometry(
+        &self,
+        h: f64,
+        c: f64,
+        d: f64,
+        f_conf: f64,
+    ) -> (ImplicitParts, f64) {
+        let dn = c - h;
+        let s = h + dn.abs();
+        let inv_h = 1.0 / h;
+        let inv_s = 1.0 / s;
+        let a = (d * s).sqrt();
+        let k = self.young * a;
+        let f_dir = if self.alpha_int != 0 {
+            f_conf * powi_positive(self.material.h0 * inv_h, self.alpha_int as u32)
+        } else {
+            f_conf * (h * self.inv_h0).powf(-self.alpha)
+        };
+        let num = k * dn + f_dir;
+        let zeta = self.c_poiseuille * d * d * s * s * (inv_h * inv_h * inv_h);
+        let inv_zeta = 1.0 / zeta;
+        let v_n = num * inv_zeta;
+        // In compression s' = 2: a' = d/a = a/s and (1/zeta)' = (1/zeta)(3/h - 4/s).
+        let (da, ds_term) = if dn < 0.0 {
+            (a * inv_s, 4.0 * inv_s)
+        } else {
+            (0.0, 0.0)
+        };
+        let dnum = self.young * (da * dn - a) - self.alpha * f_dir * inv_h;
+        let dv = (dnum + num * (3.0 * inv_h - ds_term)) * inv_zeta;
+        (
+            ImplicitParts {
+                p: NormalParts {
+                    a,
+                    k,
+                    zeta,
+                    f_dir,
+                    v_n,
+                },
+                inv_h,
+                inv_s,
+                inv_zeta,
+            },
+            dv,
+        )
+    }
+
+    /// Backward Euler of the gap at the fixed new geometry `c`, `h - h_prev - dt v_n(h) = 0`,
+    /// for the implicit pair update: the bracketed Newton method of [`solve_backward_euler`]
+    /// (same bracket, same fallbacks), converged when the residual is below `1e-10 h` (the
+    /// Newton error is then below it too, since `g' = 1 - dt v_n' >= 1` near the root), and
+    /// returning the normal parts of its last evaluation, at the root, so that the response
+    /// needs no other. Typically two evaluations (at `h_prev` and after one Newton step).
+    #[inline]
+    pub(crate) fn solve_fixed_geometry(
+        &self,
+        h_prev: f64,
+        c: f64,
+        d: f64,
+        f_conf: f64,
+        dt: f64,
+    ) -> Result<(f64, ImplicitParts), &'static str> {
+        let (p0, dv0) = self.parts_fixed_geometry(h_prev, c, d, f_conf);
+        let v0 = p0.p.v_n;
+        if !v0.is_finite() {
+            return Err("non-finite gap rate at the previous gap");
+        }
+        if v0 == 0.0 || dt == 0.0 {
+            return Ok((h_prev, p0));
+        }
+        let (mut lo, mut hi) = if v0 > 0.0 {
+            (h_prev, f64::INFINITY)
+        } else {
+            (0.0, h_prev)
+        };
+        let h_max = H_SEARCH_MAX * d;
+        let mut h = h_prev;
+        let mut g = -dt * v0;
+        let mut dg = 1.0 - dt * dv0;
+        for _ in 0..MAX_ITERATIONS {
+            let newton = h - g / dg;
+            let candidate = if dg > 0.0 && newton > lo && newton < hi {
+                newton
+            } else if hi.is_infinite() {
+                let c2 = 2.0 * h.max(lo);
+                if c2 > h_max {
+                    return Err("no root: the gap grows faster than the step can follow");
+                }
+                c2
+            } else if lo <= 0.0 {
+                0.5 * hi
+            } else if hi > 4.0 * lo {
+                (lo * hi).sqrt()
+            } else {
+                0.5 * (lo + hi)
+            };
+            let (p, dv) = self.parts_fixed_geometry(candidate, c, d, f_conf);
+            let gc = candidate - h_prev - dt * p.p.v_n;
+            let step = (candidate - h).abs();
+            if gc.is_nan() {
+                if candidate < h_prev {
+                    lo = candidate;
+                } else {
+                    hi = candidate;
+                }
+                h = candidate;
+                g = gc;
+                dg = f64::NAN;
+                continue;
+            }
+            if gc <= 0.0 {
+                lo = candidate;
+            } else {
+                hi = candidate;
+            }
+            h = candidate;
+            g = gc;
+            dg = 1.0 - dt * dv;
+            let collapsed = hi.is_finite() && hi - lo <= 1e-14 * hi;
+            if gc.abs() <= 1e-10 * candidate || step <= 1e-14 * candidate || collapsed {
+                return Ok((candidate, p));
+            }
+        }
+        Err("safeguarded Newton did not converge")
     }
 
     /// Gap rate `v_n(h)` and `dv_n/dh` under a fixed normal load `L = k delta_n` (tension
@@ -149,9 +298,15 @@ impl Law {
 }
 
 /// `x^n` for a small positive integer `n` by binary powering, inlined (the `powi` intrinsic
-/// with a run-time exponent is an out-of-line library call).
+/// with a run-time exponent is an out-of-line library call). The paper's `alpha = 8` takes a
+/// branch-free path with the same three squarings, so the same bits.
 #[inline(always)]
 fn powi_positive(x: f64, mut n: u32) -> f64 {
+    if n == 8 {
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        return x4 * x4;
+    }
     let mut base = x;
     let mut acc = 1.0;
     while n > 0 {
@@ -292,6 +447,56 @@ mod tests {
                         (dv - fd).abs() <= 1e-5 * fd.abs().max(dv.abs()),
                         "{dv} {fd}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_geometry_parts_match_the_rate_and_the_normal_parts() {
+        for &(kappa, h0, alpha) in &[(1e-3, 2e-3, 8.0), (1e-2, 0.05, 5.5), (1e-5, 1e-4, 16.0)] {
+            let l = law(kappa, h0, alpha);
+            for &c in &[-3e-3, 0.0, 1e-3, 0.05] {
+                for &h in &[0.5 * h0, h0, 3.0 * h0, 0.1] {
+                    let (ip, dv) = l.parts_fixed_geometry(h, c, 0.9, 0.81);
+                    let p = ip.p;
+                    assert_eq!(ip.inv_h, 1.0 / h);
+                    assert!((ip.inv_zeta * p.zeta - 1.0).abs() < 1e-15);
+                    let (v, dv_ref) = l.rate_fixed_geometry(h, c, 0.9, 0.81);
+                    let q = l.normal_parts(h, c - h, 0.9, 0.81);
+                    let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * a.abs().max(b.abs());
+                    assert!(
+                        close(p.v_n, v) && close(p.v_n, q.v_n),
+                        "{} {v} {}",
+                        p.v_n,
+                        q.v_n
+                    );
+                    assert!(close(dv, dv_ref), "{dv} {dv_ref}");
+                    assert!(close(p.zeta, q.zeta) && close(p.f_dir, q.f_dir));
+                    assert_eq!((p.a, p.k), (q.a, q.k));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_geometry_solver_converges_within_its_bracket() {
+        let l = law(1e-3, 2e-3, 8.0);
+        for &c in &[-0.01, 0.0, 0.002, 0.05, 0.2] {
+            for &h_prev in &[1e-3, 2e-3, 0.01, 0.1] {
+                for &dt in &[1e-6, 1e-3, 1.0, 1e3] {
+                    let (h, ip) = l.solve_fixed_geometry(h_prev, c, 1.0, 1.0, dt).unwrap();
+                    let p = ip.p;
+                    let (v, dv) = l.rate_fixed_geometry(h, c, 1.0, 1.0);
+                    let g = h - h_prev - dt * v;
+                    let err = (g / (1.0 - dt * dv)).abs();
+                    assert!(err <= 1e-9 * h, "c {c} h_prev {h_prev} dt {dt}: err {err}");
+                    let v0 = l.rate_fixed_geometry(h_prev, c, 1.0, 1.0).0;
+                    assert!((h - h_prev) * v0 >= 0.0);
+                    assert!(v * v0 >= 0.0);
+                    // The parts returned are those at the root.
+                    let q = l.parts_fixed_geometry(h, c, 1.0, 1.0).0.p;
+                    assert_eq!((p.a, p.zeta, p.v_n), (q.a, q.zeta, q.v_n));
                 }
             }
         }

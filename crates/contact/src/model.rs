@@ -14,7 +14,7 @@
 //! are stored as vectors, carried with the pair's rotation.
 
 use crate::error::ContactError;
-use crate::law::{Law, NormalParts, solve_backward_euler};
+use crate::law::{ImplicitParts, Law, NormalParts, solve_backward_euler};
 use crate::material::{Material, Modes, harmonic_diameter};
 use crate::rotation::MinimalRotation;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -445,6 +445,33 @@ fn geometry(law: &Law, kin: &Kinematics) -> Result<Geometry, ContactError> {
     })
 }
 
+/// [`geometry`] for the implicit update, with `1/d_ij`: one division for `n = l / r` and one
+/// for both `d_ij = 4 R_i R_j / (R_i + R_j)` and its reciprocal.
+#[inline(always)]
+fn lean_geometry(law: &Law, kin: &Kinematics) -> Result<(Geometry, f64), ContactError> {
+    let (ri, rj) = (kin.radius_i, kin.radius_j);
+    if !(ri.is_finite() && ri > 0.0 && rj.is_finite() && rj > 0.0) {
+        harmonic_diameter(ri, rj)?;
+    }
+    let (x, y) = (4.0 * ri * rj, ri + rj);
+    let q = 1.0 / (x * y);
+    let d = x * x * q;
+    let r = kin.branch.norm();
+    if !(r.is_finite() && r > 0.0) {
+        return Err(ContactError::DegenerateBranch { r });
+    }
+    Ok((
+        Geometry {
+            r,
+            n: kin.branch * (1.0 / r),
+            radius_sum: y,
+            d,
+            f_conf: law.material.f_conf(d),
+        },
+        y * y * q,
+    ))
+}
+
 #[inline(always)]
 fn check_gap(h: f64, h_previous: f64, geo: &Geometry, dt: f64) -> Result<(), ContactError> {
     if h > 0.0 && h.is_finite() {
@@ -484,25 +511,37 @@ fn check_dt(dt: f64) -> Result<(), ContactError> {
     }
 }
 
-/// `(1 - exp(-x)) / x`, the exact-relaxation weight (1 at `x = 0`).
-#[inline(always)]
-fn relax_weight(x: f64) -> f64 {
-    if x > 1e-300 { -(-x).exp_m1() / x } else { 1.0 }
-}
-
-/// Backward-Euler gap at a fixed new geometry `c = r - (R_i + R_j)`.
+/// Backward-Euler gap at a fixed new geometry `c = r - (R_i + R_j)`, with the normal parts
+/// at the new gap ([`Law::solve_fixed_geometry`]).
 #[inline]
-fn implicit_gap(law: &Law, h_prev: f64, geo: &Geometry, dt: f64) -> Result<f64, ContactError> {
+fn implicit_gap(
+    law: &Law,
+    h_prev: f64,
+    geo: &Geometry,
+    dt: f64,
+) -> Result<(f64, ImplicitParts), ContactError> {
     let c = geo.r - geo.radius_sum;
-    let rate = |h: f64| law.rate_fixed_geometry(h, c, geo.d, geo.f_conf);
-    solve_backward_euler(h_prev, dt, geo.d, 0.0, f64::INFINITY, rate).map_err(|reason| {
-        ContactError::ImplicitNoSolution {
+    law.solve_fixed_geometry(h_prev, c, geo.d, geo.f_conf, dt)
+        .map_err(|reason| ContactError::ImplicitNoSolution {
             h_previous: h_prev,
             dt,
             drive: c,
             reason,
-        }
-    })
+        })
+}
+
+/// `(e^{-x}, (1 - e^{-x}) / x)` from one `expm1`: the decay and the weight of the exact
+/// relaxation `x' = b - c x` over a step, `x = c dt` (weight 1 at `x = 0`).
+#[inline(always)]
+fn relax_factors(x: f64) -> (f64, f64) {
+    if x >= 1e-4 {
+        let m = (-x).exp_m1();
+        (1.0 + m, -m / x)
+    } else {
+        // Taylor to x^3: relative errors below 1e-17 (the rolling rate k/zeta is often tiny).
+        let w = 1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)));
+        (1.0 - x * w, w)
+    }
 }
 
 /// Explicit gap: forward Euler with the rate at the old state and old geometry.
@@ -528,6 +567,13 @@ fn explicit_gap(
 fn contact_size_rate(d: f64, a: f64, delta_n: f64, v_n: f64, u_n: f64) -> f64 {
     let sign = if delta_n >= 0.0 { 1.0 } else { -1.0 };
     d * (v_n + sign * (u_n - v_n)) / (2.0 * a)
+}
+
+/// [`contact_size_rate`] with `d / (2 a) = a / (2 s)` (`a^2 = d s`): no division.
+#[inline(always)]
+fn lean_size_rate(a: f64, inv_s: f64, delta_n: f64, v_n: f64, u_n: f64) -> f64 {
+    let sign = if delta_n >= 0.0 { 1.0 } else { -1.0 };
+    0.5 * a * inv_s * (v_n + sign * (u_n - v_n))
 }
 
 /// Stiffness power `1/2 dk/dt |delta|^2 + 1/2 dk_r/dt |theta|^2` with `k = E a`,
@@ -602,6 +648,70 @@ impl NormalModel {
             ),
         };
         response.check_finite(dt)
+    }
+
+    /// The implicit update ([`Scheme::Implicit`]): backward Euler of the gap at the new
+    /// geometry, then the response from the solver's last evaluation, with shared reciprocals
+    /// (the same equations as the explicit path's response, fewer divisions).
+    #[inline(always)]
+    fn advance_implicit(
+        &self,
+        state: &mut NormalState,
+        kin: &Kinematics,
+        dt: f64,
+    ) -> Result<PairResponse, ContactError> {
+        let law = &self.law;
+        let (geo, _) = lean_geometry(law, kin)?;
+        let h_prev = state.gap;
+        check_gap(h_prev, h_prev, &geo, dt)?;
+        let (h, ip) = implicit_gap(law, h_prev, &geo, dt)?;
+        check_gap(h, h_prev, &geo, dt)?;
+        let n = geo.n;
+        let u_n = (kin.velocity_j - kin.velocity_i).dot(&n);
+        let p = ip.p;
+        let delta_n = geo.r - geo.radius_sum - h;
+        let a2 = p.a * p.a;
+        let lambda = law.c_couette * a2 * ip.inv_h;
+        let kd = p.k * delta_n;
+        let response = PairResponse {
+            r: geo.r,
+            normal: n,
+            h,
+            delta_n,
+            a: p.a,
+            k: p.k,
+            k_r: p.k * a2,
+            zeta: p.zeta,
+            lambda,
+            w_twist: a2 * lambda,
+            w_roll: a2 * p.zeta,
+            f_conf: geo.f_conf,
+            f_dir: p.f_dir,
+            delta: n * delta_n,
+            theta: Vector3::zeros(),
+            v_s: n * p.v_n,
+            w_s: Vector3::zeros(),
+            delta_rate: n * (u_n - p.v_n),
+            theta_rate: Vector3::zeros(),
+            force_i: n * kd,
+            force_j: n * -kd,
+            torque_i: Vector3::zeros(),
+            torque_j: Vector3::zeros(),
+            dissipation: p.zeta * p.v_n * p.v_n,
+            elastic_energy: 0.5 * kd * delta_n,
+            steric_energy: p.f_dir * h * law.inv_alpha_m1,
+            stiffness_power: stiffness_power(
+                law.young,
+                p.a,
+                lean_size_rate(p.a, ip.inv_s, delta_n, p.v_n, u_n),
+                delta_n * delta_n,
+                0.0,
+            ),
+        };
+        let response = response.check_finite(dt)?;
+        state.gap = h;
+        state.branch = kin.branch;
+        Ok(response)
     }
 
     /// Advances a pair held by a prescribed normal load `load = k delta_n` (tension positive)
@@ -734,13 +844,13 @@ impl ContactModel for NormalModel {
         scheme: Scheme,
     ) -> Result<PairResponse, ContactError> {
         check_dt(dt)?;
+        if scheme == Scheme::Implicit {
+            return self.advance_implicit(state, kin, dt);
+        }
         let geo = geometry(&self.law, kin)?;
         let h_prev = state.gap;
         check_gap(h_prev, h_prev, &geo, dt)?;
-        let h = match scheme {
-            Scheme::Explicit => explicit_gap(&self.law, h_prev, &state.branch, &geo, dt)?.0,
-            Scheme::Implicit => implicit_gap(&self.law, h_prev, &geo, dt)?,
-        };
+        let h = explicit_gap(&self.law, h_prev, &state.branch, &geo, dt)?.0;
         check_gap(h, h_prev, &geo, dt)?;
         let u_n = (kin.velocity_j - kin.velocity_i).dot(&geo.n);
         let response = self.respond(&geo, h, u_n, dt)?;
@@ -864,6 +974,170 @@ impl FullModel {
         response.check_finite(dt)
     }
 
+    /// The implicit update ([`Scheme::Implicit`]): backward Euler of the gap at the new
+    /// geometry ([`Law::solve_fixed_geometry`]), exact exponential relaxation of `delta_t` and
+    /// `theta` with the rates at the new normal state, then the response from the solver's
+    /// last evaluation: the equations of [`FullModel::respond`] with shared reciprocals
+    /// (`k_r / (a^2 lambda) = k / lambda`, `k_r / (a^2 zeta) = k / zeta`, `d / a = a / s`),
+    /// about half the divisions.
+    #[inline(always)]
+    fn advance_implicit(
+        &self,
+        state: &mut FullState,
+        kin: &Kinematics,
+        dt: f64,
+    ) -> Result<PairResponse, ContactError> {
+        let law = &self.law;
+        let (geo, inv_d) = lean_geometry(law, kin)?;
+        let n = geo.n;
+        let h_prev = state.gap;
+        check_gap(h_prev, h_prev, &geo, dt)?;
+        let (delta_t, theta) = self.carried_lean(state, &n)?;
+        let (sliding, rotation) = (self.modes.sliding, self.modes.rotation);
+        let u = if rotation {
+            kin.contact_velocity(&n)
+        } else {
+            kin.velocity_j - kin.velocity_i
+        };
+        let u_n = u.dot(&n);
+        let d_omega = kin.spin_j - kin.spin_i;
+        let (h, ip) = implicit_gap(law, h_prev, &geo, dt)?;
+        check_gap(h, h_prev, &geo, dt)?;
+        let p = ip.p;
+        // Relaxation rates at the new state: k/lambda = k h / (pi eta d s) (sliding, twist),
+        // k/zeta (rolling). Exact solution of x' = b - c x over dt with b, c frozen:
+        // x(dt) = x e^{-c dt} + b dt (1 - e^{-c dt})/(c dt).
+        let c_slide = p.k * h * ip.inv_s * inv_d * law.inv_c_couette;
+        let c_roll = p.k * ip.inv_zeta;
+        let slide = if sliding || rotation {
+            relax_factors(c_slide * dt)
+        } else {
+            (1.0, 1.0)
+        };
+        let delta_t = if sliding {
+            delta_t * slide.0 + (u - n * u_n) * (dt * slide.1)
+        } else {
+            delta_t
+        };
+        let theta = if rotation {
+            let roll = relax_factors(c_roll * dt);
+            let theta_n = n * theta.dot(&n);
+            let d_omega_n = n * d_omega.dot(&n);
+            (theta_n * slide.0 + d_omega_n * (dt * slide.1))
+                + ((theta - theta_n) * roll.0 + (d_omega - d_omega_n) * (dt * roll.1))
+        } else {
+            theta
+        };
+        let delta_n = geo.r - geo.radius_sum - h;
+        let a2 = p.a * p.a;
+        let lambda = law.c_couette * a2 * ip.inv_h;
+        let k_r = p.k * a2;
+        let w_twist = a2 * lambda;
+        let w_roll = a2 * p.zeta;
+        let delta = n * delta_n + delta_t;
+        let v_t = delta_t * c_slide;
+        let v_s = n * p.v_n + v_t;
+        let (w_s, theta_rate, w_n, w_t) = if rotation {
+            let theta_n = theta.dot(&n);
+            let w_n = c_slide * theta_n;
+            let w_t = (theta - n * theta_n) * c_roll;
+            let w_s = n * w_n + w_t;
+            (w_s, d_omega - w_s, w_n, w_t)
+        } else {
+            (Vector3::zeros(), Vector3::zeros(), 0.0, Vector3::zeros())
+        };
+        let delta_rate = if sliding { u - v_s } else { n * (u_n - p.v_n) };
+        let force_i = delta * p.k;
+        let n_x_kdt = n.cross(&(delta_t * p.k));
+        let elastic_torque = theta * k_r;
+        let theta_sq = theta.norm_squared();
+        let delta_sq = delta.norm_squared();
+        let response = PairResponse {
+            r: geo.r,
+            normal: n,
+            h,
+            delta_n,
+            a: p.a,
+            k: p.k,
+            k_r,
+            zeta: p.zeta,
+            lambda,
+            w_twist,
+            w_roll,
+            f_conf: geo.f_conf,
+            f_dir: p.f_dir,
+            delta,
+            theta,
+            v_s,
+            w_s,
+            delta_rate,
+            theta_rate,
+            force_i,
+            force_j: -force_i,
+            torque_i: n_x_kdt * kin.radius_i + elastic_torque,
+            torque_j: n_x_kdt * kin.radius_j - elastic_torque,
+            dissipation: p.zeta * p.v_n * p.v_n
+                + lambda * v_t.norm_squared()
+                + w_twist * w_n * w_n
+                + w_roll * w_t.norm_squared(),
+            elastic_energy: 0.5 * (p.k * delta_sq + k_r * theta_sq),
+            steric_energy: p.f_dir * h * law.inv_alpha_m1,
+            stiffness_power: stiffness_power(
+                law.young,
+                p.a,
+                lean_size_rate(p.a, ip.inv_s, delta_n, p.v_n, u_n),
+                delta_sq,
+                theta_sq,
+            ),
+        };
+        let response = response.check_finite(dt)?;
+        *state = FullState {
+            gap: h,
+            delta_t,
+            theta,
+            branch: kin.branch,
+        };
+        Ok(response)
+    }
+
+    /// [`FullModel::carried`] with `n_old = l_old (1 / |l_old|)` (one division, not three).
+    #[inline(always)]
+    fn carried_lean(
+        &self,
+        state: &FullState,
+        n: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Vector3<f64>), ContactError> {
+        if !self.modes.sliding && !self.modes.rotation {
+            return Ok((Vector3::zeros(), Vector3::zeros()));
+        }
+        let r_old = state.branch.norm();
+        if !(r_old.is_finite() && r_old > 0.0) {
+            return Err(ContactError::DegenerateBranch { r: r_old });
+        }
+        let q = MinimalRotation::between(&(state.branch * (1.0 / r_old)), n);
+        let identity = q.is_identity();
+        let delta_t = if self.modes.sliding {
+            let d = if identity {
+                state.delta_t
+            } else {
+                q.apply(&state.delta_t)
+            };
+            d - n * d.dot(n)
+        } else {
+            Vector3::zeros()
+        };
+        let theta = if self.modes.rotation {
+            if identity {
+                state.theta
+            } else {
+                q.apply(&state.theta)
+            }
+        } else {
+            Vector3::zeros()
+        };
+        Ok((delta_t, theta))
+    }
+
     /// The stored vectors carried to the new normal (objective update), cleaned of the modes
     /// that are off and of the round-off normal component of `delta_t`.
     #[inline(always)]
@@ -944,6 +1218,9 @@ impl ContactModel for FullModel {
         scheme: Scheme,
     ) -> Result<PairResponse, ContactError> {
         check_dt(dt)?;
+        if scheme == Scheme::Implicit {
+            return self.advance_implicit(state, kin, dt);
+        }
         let law = &self.law;
         let geo = geometry(law, kin)?;
         let n = geo.n;
@@ -977,33 +1254,7 @@ impl ContactModel for FullModel {
                 };
                 (h, delta_t, theta)
             }
-            Scheme::Implicit => {
-                let h = implicit_gap(law, h_prev, &geo, dt)?;
-                check_gap(h, h_prev, &geo, dt)?;
-                let p = law.normal_parts(h, geo.r - geo.radius_sum - h, geo.d, geo.f_conf);
-                let c_slide = p.k * h / (law.c_couette * p.a * p.a);
-                let c_roll = p.k / p.zeta;
-                // Exact solution of x' = b - c x over dt with b, c frozen:
-                // x(dt) = x e^{-c dt} + b dt (1 - e^{-c dt})/(c dt).
-                let relax = |x: Vector3<f64>, b: Vector3<f64>, c: f64| {
-                    let cdt = c * dt;
-                    x * (-cdt).exp() + b * (dt * relax_weight(cdt))
-                };
-                let delta_t = if self.modes.sliding {
-                    relax(delta_t, u_t, c_slide)
-                } else {
-                    delta_t
-                };
-                let theta = if self.modes.rotation {
-                    let theta_n = n * theta.dot(&n);
-                    let d_omega_n = n * d_omega.dot(&n);
-                    relax(theta_n, d_omega_n, c_slide)
-                        + relax(theta - theta_n, d_omega - d_omega_n, c_roll)
-                } else {
-                    theta
-                };
-                (h, delta_t, theta)
-            }
+            Scheme::Implicit => unreachable!("the implicit update returned above"),
         };
         check_gap(h, h_prev, &geo, dt)?;
         let response = self.respond(&geo, kin, h, delta_t, theta, dt)?;

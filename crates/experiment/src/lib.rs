@@ -7,7 +7,8 @@
 //!   ([`Simulation::to_snapshot`], [`Simulation::from_snapshot`]);
 //! - [`shear`]: the creep experiment with its run folder (series, checkpoints, resume);
 //! - [`separation`]: how the pairs load-bearing at the start of a shear run separate (the
-//!   paper's mechanism, measured pair by pair).
+//!   paper's mechanism, measured pair by pair);
+//! - [`vtk`]: the ParaView files of a shear run (XML VTK with time collections).
 #![warn(missing_docs)]
 
 mod error;
@@ -15,6 +16,7 @@ pub mod separation;
 pub mod shear;
 mod simulation;
 mod state;
+pub mod vtk;
 
 pub use error::ExperimentError;
 pub use simulation::{AnyPair, CELL_TIME_OVER_TI, Simulation, drive, material, modes, numerics};

@@ -10,7 +10,8 @@
 //!   continues bit for bit;
 //! - `final.json`: the state at the end (a packing that can be sheared again);
 //! - `run.json`: scene, protocol, softdyn version, wall time, steps, why the run stopped;
-//! - optional `vtk/state_NNNNNN.vtk` snapshots for ParaView.
+//! - optional ParaView snapshots in `vtk/` ([`crate::vtk`]: `.vtu` files and `.pvd`
+//!   collections with the simulated times).
 //!
 //! The run stops at `t_max`, when `gamma >= stop_strain`, or when the material has arrested:
 //! after the ramp (`t > 5 beta`), the mean strain rate over the last `arrest_window`
@@ -19,9 +20,12 @@
 use crate::error::ExperimentError;
 use crate::separation::{SEPARATION_COLUMNS, SeparationTracker};
 use crate::simulation::{Simulation, drive, numerics};
+use crate::vtk;
 use serde::{Deserialize, Serialize};
 use softdyn_integrator::ShearStress;
-use softdyn_scene::{ProgressRecord, Scene, Snapshot, StateKind, write_atomic_bytes};
+use softdyn_scene::{
+    ContactScheme, ProgressRecord, Scene, Snapshot, StateKind, write_atomic_bytes,
+};
 use std::collections::VecDeque;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
@@ -164,6 +168,29 @@ pub struct RunRecord {
     pub wall_seconds: f64,
     /// Rows in `series.csv`.
     pub rows: u64,
+    /// How the run failed (`None` unless a step failed: absent from `run.json` then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<RunFailure>,
+}
+
+/// A step that failed, as `run.json` records it. The run cannot be resumed as it is: from its
+/// last checkpoint, with the same numerics, it would fail the same way.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunFailure {
+    /// Simulated time at the start of the failed step, in `t_St`.
+    pub time: f64,
+    /// Index of the failed step.
+    pub step: u64,
+    /// What failed, with its values ([`softdyn_integrator::StepError::description`]).
+    pub message: String,
+    /// Its cause and what to change ([`softdyn_integrator::StepError::remedy`], for the run's
+    /// contact scheme).
+    pub remedy: String,
+    /// Whether a smaller time step can cure it.
+    pub smaller_dt_helps: bool,
+    /// Simulated time of the last checkpoint written before the failure, in `t_St` (`None`:
+    /// the run failed before its first checkpoint).
+    pub checkpoint_time: Option<f64>,
 }
 
 /// Where a run stands, for a progress display.
@@ -200,6 +227,10 @@ pub struct ShearRun {
     /// The pairs load-bearing at `t = 0` and how far they have separated (`None` for a run
     /// resumed from a checkpoint written before the tracker existed).
     tracker: Option<SeparationTracker>,
+    /// Simulated time of the last checkpoint on disk (`None` before the first one).
+    last_checkpoint: Option<f64>,
+    /// Simulated time of each ParaView snapshot written, for the `.pvd` collections.
+    vtk_times: Vec<f64>,
 }
 
 /// File names inside a run folder.
@@ -321,6 +352,7 @@ impl ShearRun {
             steps: 0,
             wall_seconds: 0.0,
             rows: 0,
+            failure: None,
         };
         let run = ShearRun {
             dir: dir.to_path_buf(),
@@ -336,6 +368,8 @@ impl ShearRun {
             vtk_count: 0,
             window: VecDeque::new(),
             tracker: Some(tracker),
+            last_checkpoint: None,
+            vtk_times: Vec::new(),
         };
         run.write_record()?;
         Ok(run)
@@ -431,12 +465,25 @@ impl ShearRun {
             let g: f64 = it.next().and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
             window.push_back((t, g));
         }
+        let last_checkpoint = Some(snap.time);
+        // The times of the snapshots before the checkpoint, from the collection (those written
+        // after it by the killed session are written again); where the collection is missing
+        // (a run of an older version), the times they were due at.
+        let vtk_count = progress.extra.get(1).copied().unwrap_or(0.0) as u64;
+        let mut vtk_times = std::fs::read_to_string(dir.join(vtk::DIR).join(vtk::PARTICLES_PVD))
+            .map(|t| vtk::pvd_times(&t))
+            .unwrap_or_default();
+        let every = protocol.vtk_every.unwrap_or(0.0);
+        vtk_times.truncate(vtk_count as usize);
+        while (vtk_times.len() as u64) < vtk_count {
+            vtk_times.push(vtk_times.len() as f64 * every);
+        }
         let mut run = ShearRun {
             dir: dir.to_path_buf(),
             scene,
             next_checkpoint: progress.next_checkpoint_time,
             next_vtk: progress.extra.first().copied().unwrap_or(0.0),
-            vtk_count: progress.extra.get(1).copied().unwrap_or(0.0) as u64,
+            vtk_count,
             protocol,
             sim,
             record,
@@ -445,6 +492,8 @@ impl ShearRun {
             next_sample: progress.rows_written,
             window,
             tracker,
+            last_checkpoint,
+            vtk_times,
         };
         run.trim_window();
         Ok(run)
@@ -463,6 +512,11 @@ impl ShearRun {
     /// The protocol.
     pub fn protocol(&self) -> &ShearProtocol {
         &self.protocol
+    }
+
+    /// The `run.json` record as it stands (the failure of a step included).
+    pub fn record(&self) -> &RunRecord {
+        &self.record
     }
 
     /// The tracker of the pairs load-bearing at `t = 0` (`None` for a run resumed from a
@@ -522,6 +576,7 @@ impl ShearRun {
             tracked_pairs: self.tracker.as_ref().map(SeparationTracker::to_records),
         });
         snap.write_atomic(self.dir.join(files::CHECKPOINT))?;
+        self.last_checkpoint = Some(self.sim.time());
         Ok(())
     }
 
@@ -543,40 +598,29 @@ impl ShearRun {
         }
     }
 
+    /// Writes the ParaView snapshot of now (particles and cell) and the two collections with
+    /// every snapshot's time ([`crate::vtk`]).
     fn write_vtk(&mut self) -> Result<(), ExperimentError> {
-        let dir = self.dir.join("vtk");
+        let dir = self.dir.join(vtk::DIR);
         std::fs::create_dir_all(&dir).map_err(|e| io_err(&dir, e))?;
-        let path = dir.join(format!("state_{:06}.vtk", self.vtk_count));
-        let p = self.sim.particles();
-        let cell = self.sim.cell();
-        let mut s = String::new();
-        s.push_str("# vtk DataFile Version 3.0\n");
-        s.push_str(&format!(
-            "softdyn t = {} gamma = {}\nASCII\nDATASET POLYDATA\nPOINTS {} double\n",
-            self.sim.time(),
-            cell.strain(),
-            p.len()
-        ));
-        for x in &p.position {
-            s.push_str(&format!("{} {} {}\n", x.x, x.y, x.z));
-        }
-        s.push_str(&format!(
-            "POINT_DATA {}\nSCALARS radius double 1\nLOOKUP_TABLE default\n",
-            p.len()
-        ));
-        for r in &p.radius {
-            s.push_str(&format!("{r}\n"));
-        }
-        s.push_str("VECTORS velocity double\n");
-        for (x, v) in p.position.iter().zip(&p.velocity) {
-            let v = cell.absolute_velocity(x, v);
-            s.push_str(&format!("{} {} {}\n", v.x, v.y, v.z));
-        }
-        s.push_str("VECTORS spin double\n");
-        for w in &p.spin {
-            s.push_str(&format!("{} {} {}\n", w.x, w.y, w.z));
-        }
-        write_atomic_bytes(&path, s.as_bytes()).map_err(|e| io_err(&path, e))?;
+        let k = self.vtk_count;
+        let write = |name: &str, bytes: &[u8]| {
+            let path = dir.join(name);
+            write_atomic_bytes(&path, bytes).map_err(|e| io_err(&path, e))
+        };
+        write(&vtk::state_name(k), &vtk::particles_vtu(&self.sim))?;
+        write(&vtk::cell_name(k), &vtk::cell_vtu(&self.sim))?;
+        self.vtk_times.truncate(k as usize);
+        self.vtk_times.push(self.sim.time());
+        let list = |name: fn(u64) -> String| -> Vec<(f64, String)> {
+            self.vtk_times
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| (t, name(i as u64)))
+                .collect()
+        };
+        write(vtk::PARTICLES_PVD, &vtk::pvd(&list(vtk::state_name)))?;
+        write(vtk::CELL_PVD, &vtk::pvd(&list(vtk::cell_name)))?;
         self.vtk_count += 1;
         Ok(())
     }
@@ -641,9 +685,25 @@ impl ShearRun {
                 break StopReason::StepLimit;
             }
             if let Err(e) = self.sim.step() {
-                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+                // The failure goes into run.json with the state reached (the last good one,
+                // with series.csv flushed up to it), so the folder says what happened.
                 let path = self.dir.join(files::SERIES);
                 self.series.flush().map_err(|e| io_err(&path, e))?;
+                self.record.time = self.sim.time();
+                self.record.strain = self.sim.cell().strain();
+                self.record.steps = self.sim.step_count();
+                self.record.rows = self.next_sample;
+                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+                let implicit = self.scene.numerics.contact_scheme == ContactScheme::Implicit;
+                self.record.failure = Some(RunFailure {
+                    time: e.time,
+                    step: e.step,
+                    message: e.description(),
+                    remedy: e.remedy(Some(implicit)),
+                    smaller_dt_helps: e.smaller_dt_helps(),
+                    checkpoint_time: self.last_checkpoint,
+                });
+                self.write_record()?;
                 return Err(e.into());
             }
             if let Some(tracker) = &mut self.tracker {

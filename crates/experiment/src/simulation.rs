@@ -61,6 +61,7 @@ pub fn numerics(scene: &Scene) -> Result<Numerics, ExperimentError> {
         particle_scheme: match n.particle_scheme {
             softdyn_scene::ParticleScheme::Gear => ParticleScheme::Gear,
             softdyn_scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
+            softdyn_scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
         },
         contact_scheme: match n.contact_scheme {
             ContactScheme::Explicit => Scheme::Explicit,
@@ -177,6 +178,12 @@ impl Simulation {
     /// The particles.
     pub fn particles(&self) -> &Particles {
         with_system!(self, s => &s.particles)
+    }
+
+    /// The total force on each particle at the current state (pair and external forces, in
+    /// `P d^2`).
+    pub fn forces(&self) -> &[Vector3<f64>] {
+        with_system!(self, s => s.forces())
     }
 
     /// The cell.

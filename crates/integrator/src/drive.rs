@@ -130,4 +130,28 @@ impl CellDrive {
         };
         (shear, normal)
     }
+
+    /// [`CellDrive::accelerations`] of a cell whose inertia is raised to `mass >= M` (the
+    /// stiffness-scaled kicks of `ParticleScheme::Scaled`): the stress gaps over `mass`, the
+    /// damping force on the height kept, `(M / t_cell) epsilon_dot`, so its rate is
+    /// `M / (mass t_cell)`.
+    pub fn accelerations_with_mass(
+        &self,
+        sigma_xy: f64,
+        sigma_yy: f64,
+        epsilon_dot: f64,
+        t: f64,
+        mass: f64,
+    ) -> (f64, f64) {
+        let m = self.mass();
+        let shear = match self.shear {
+            Some(tau) => (tau.at(t) - sigma_xy) / mass,
+            None => 0.0,
+        };
+        let normal = match self.pressure {
+            Some(p) => ((-sigma_yy - p) - m / self.response_time * epsilon_dot) / mass,
+            None => 0.0,
+        };
+        (shear, normal)
+    }
 }

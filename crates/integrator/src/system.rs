@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use softdyn_cell::{Cell, CellError, NeighbourParams, PairId, VerletList, match_pairs};
-use softdyn_contact::{ContactError, ContactModel, Kinematics, PairResponse, Scheme};
+use softdyn_contact::{ContactError, ContactModel, Kinematics, Modes, PairResponse, Scheme};
 
 /// How particle positions, velocities and spins are advanced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -18,6 +18,85 @@ pub enum ParticleScheme {
     Gear,
     /// Velocity Verlet (kick-drift-kick).
     Verlet,
+    /// Velocity Verlet with stiffness-scaled inertia (`scaled`, issue 12): each particle's
+    /// mass and moment of inertia in the kicks are raised, where needed, to
+    /// `dt^2 S / THETA^2` ([`SCALED_THETA`]), `S` the Gershgorin row sum of the pairs'
+    /// stiffness over one step, so that no linearised mode has `omega dt` above
+    /// [`SCALED_THETA`] (velocity Verlet's limit is 2). A particle whose pairs are soft enough
+    /// keeps its true `m` and `J` (the step is then plain Verlet's). The physical masses
+    /// are kept everywhere else (kinetic energy, kinetic stress). It lifts the limit set by
+    /// the spins (`J = m d^2 / 10`, turned by tangential springs at arm `R`).
+    Scaled,
+}
+
+/// The bound on `omega dt` of the [`ParticleScheme::Scaled`] kicks of the spins and the cell
+/// (velocity Verlet is stable below 2).
+pub const SCALED_THETA: f64 = 1.6;
+
+/// The Gershgorin bound on the translational `omega dt` above which
+/// [`ParticleScheme::Scaled`] raises a particle's mass in the kicks. Its translational bound
+/// overestimates the true `omega` by about 1.6x in the paper's packings (all modes: measured
+/// unstable from about 28 t_M at `h0 = 5e-2`, where the bound reads 3.2), and a heavier
+/// particle changes the creep (`docs/accuracy.md`: mass scaling at 1.6 moved Delta by
+/// +0.22 % at 20 t_M, spin and cell scaling by nothing measurable), so the masses are raised
+/// only as a safety net, where the bound passes 2.8.
+pub const SCALED_THETA_TRANSLATION: f64 = 2.8;
+
+/// `tanh(y) / y` by its [2/2] Padé form `(15 + y^2) / (15 + 6 y^2)` (within 0.2 % for
+/// `y <= 1.5`, above it beyond, so conservative): the stiffness over one step of a spring `k`
+/// in series with a dashpot that relaxes it at rate `c`, relative to `k`, with `y = c dt / 2`
+/// (it folds in the relaxation factor `e^{-c dt}` of the pair update and the Verlet limit of a
+/// Maxwell element, `k dt^2 w(c dt) / m < 2 (1 + e^{-c dt})`).
+#[inline(always)]
+fn relaxed_stiffness(y: f64) -> f64 {
+    let y2 = y * y;
+    (15.0 + y2) / (15.0 + 6.0 * y2)
+}
+
+/// Gershgorin row sums of one pair's stiffness over a step of `dt`, `[translation of i and
+/// of j, spin of i, spin of j, the translational block's norm]` (spins in the coordinates
+/// `R phi`, times `R^2`):
+/// the normal spring `k` in series with the gap (dashpot `zeta` beside the steric spring
+/// `alpha F_dir / h`), the tangential spring `k` with its Couette dashpot `lambda`, and the
+/// rotational spring `k_r` with its rolling (`a^2 zeta`) and twist (`a^2 lambda`) dashpots.
+/// A tangential spring couples four coordinates with equal weight (`V_i`, `V_j`, `R_i Omega_i`,
+/// `R_j Omega_j`), so each row gets `4 k_t` where rotation is modelled.
+#[inline]
+fn stiffness_rows(
+    r: &PairResponse,
+    radius_i: f64,
+    radius_j: f64,
+    modes: Modes,
+    alpha: f64,
+    dt: f64,
+) -> [f64; 4] {
+    let half = 0.5 * dt * r.k;
+    let k_s = alpha * r.f_dir / r.h;
+    let k_n = r.k * relaxed_stiffness(half / (r.zeta + dt * k_s));
+    let k_t = if modes.sliding {
+        r.k * relaxed_stiffness(half / r.lambda)
+    } else {
+        0.0
+    };
+    let coupled = if modes.sliding && modes.rotation {
+        2.0 * k_t
+    } else {
+        0.0
+    };
+    let block = k_n.max(k_t);
+    let translation = 2.0 * block + coupled;
+    if !modes.rotation {
+        return [translation, 0.0, 0.0, block];
+    }
+    // Rolling relaxes at k_r / (a^2 zeta) = k / zeta, twist at k / lambda.
+    let k_rot = r.k_r * relaxed_stiffness(half / r.zeta).max(relaxed_stiffness(half / r.lambda));
+    let spin = |ra: f64, rb: f64| 4.0 * k_t * ra * ra + k_rot * (1.0 + ra / rb);
+    [
+        translation,
+        spin(radius_i, radius_j),
+        spin(radius_j, radius_i),
+        block,
+    ]
 }
 
 /// Numerical parameters of a run.
@@ -82,14 +161,50 @@ impl<S> Tracked<S> {
     }
 }
 
-/// Result of one candidate pair's evaluation.
+/// Result of one candidate pair's evaluation (its new state goes to `next_states`).
 #[derive(Clone, Debug)]
-enum Slot<S> {
+enum Slot {
     Inactive,
     /// The pair was interacting and left the cut-off; its stored energy is lost with it.
     Left(f64),
-    Active(PairOut, Tracked<S>),
+    Active(PairOut),
     Failed(ContactError),
+}
+
+/// The pairs of every particle in increasing pair order (CSR), for the parallel reduction:
+/// entry `2 k` when the particle is the pair's `i`, `2 k + 1` when it is its `j`.
+#[derive(Clone, Debug, Default)]
+struct Incidence {
+    start: Vec<usize>,
+    entries: Vec<u32>,
+}
+
+impl Incidence {
+    fn new(n: usize, pairs: &[PairId]) -> Incidence {
+        let mut start = vec![0usize; n + 1];
+        for id in pairs {
+            start[id.i as usize + 1] += 1;
+            start[id.j as usize + 1] += 1;
+        }
+        for p in 0..n {
+            start[p + 1] += start[p];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![0u32; 2 * pairs.len()];
+        for (k, id) in pairs.iter().enumerate() {
+            let (i, j) = id.indices();
+            entries[fill[i]] = 2 * k as u32;
+            fill[i] += 1;
+            entries[fill[j]] = 2 * k as u32 + 1;
+            fill[j] += 1;
+        }
+        Incidence { start, entries }
+    }
+
+    #[inline]
+    fn of(&self, p: usize) -> &[u32] {
+        &self.entries[self.start[p]..self.start[p + 1]]
+    }
 }
 
 /// Integrated energy bookkeeping since the start of the run (units `P d^3`).
@@ -167,16 +282,48 @@ pub struct System<M: ContactModel> {
     contact_stress: Matrix3<f64>,
     last: Observables,
     ledger: EnergyLedger,
-    slots: Vec<Slot<M::State>>,
+    slots: Vec<Slot>,
+    /// The pair states a step writes (double buffer of `states`, swapped in at the commit,
+    /// so that a step neither copies the states into its backup nor out of its slots).
+    next_states: Vec<Option<Tracked<M::State>>>,
+    /// Per candidate pair, the Gershgorin rows of [`ParticleScheme::Scaled`]
+    /// ([`stiffness_rows`]; unused otherwise).
+    stiff_rows: Vec<[f64; 4]>,
+    /// Whether this step has swapped `states` and `next_states` (undone on failure).
+    swapped: bool,
+    /// The list's pairs per particle (rebuilt with the list).
+    incidence: Incidence,
+    /// Whether this step rebuilt the list, the old list and states being in the backup.
+    list_stashed: bool,
     backup: Option<Box<Backup<M::State>>>,
+    /// Masses and moments of inertia of the kicks ([`ParticleScheme::Scaled`]; empty
+    /// otherwise), from the pair stiffnesses at the current state.
+    kick_mass: Vec<f64>,
+    kick_inertia: Vec<f64>,
+    /// The cell's mass in its kicks ([`ParticleScheme::Scaled`]: `max(M, dt^2 S / THETA^2)`
+    /// with `S` the Gershgorin row of the cell's strains; else `M`).
+    kick_cell_mass: f64,
+    /// Rate of an artificial drag on the peculiar velocities and the spins (0: none), for the
+    /// preparation's compaction ([`System::set_velocity_damping`]).
+    damping: f64,
+    /// Buffer of the parallel drift.
+    scratch: Vec<Vector3<f64>>,
 }
 
+/// From this many particles on, the per-particle loops of a step (kicks, drift, wrap) run in
+/// parallel too (below it a parallel dispatch costs more than the loop).
+const PARALLEL_PARTICLES: usize = 4096;
+
+/// What a step may change, saved before it (the pair states and the list only when the step
+/// rebuilds the list; the Gear history only for Gear).
 #[derive(Clone, Debug)]
 struct Backup<S> {
-    particles: Particles,
+    position: Vec<Vector3<f64>>,
+    velocity: Vec<Vector3<f64>>,
+    spin: Vec<Vector3<f64>>,
     cell: Cell,
     states: Vec<Option<Tracked<S>>>,
-    list: VerletList,
+    list: Option<VerletList>,
     gear: GearHistory,
     force: Vec<Vector3<f64>>,
     torque: Vec<Vector3<f64>>,
@@ -184,6 +331,9 @@ struct Backup<S> {
     contact_stress: Matrix3<f64>,
     last: Observables,
     ledger: EnergyLedger,
+    kick_mass: Vec<f64>,
+    kick_inertia: Vec<f64>,
+    kick_cell_mass: f64,
 }
 
 /// A pair state with its identity, for saving and restoring.
@@ -345,7 +495,17 @@ impl<M: ContactModel> System<M> {
             },
             ledger: EnergyLedger::default(),
             slots: Vec::new(),
+            next_states: Vec::new(),
+            stiff_rows: Vec::new(),
+            swapped: false,
+            incidence: Incidence::default(),
+            list_stashed: false,
             backup: None,
+            kick_mass: Vec::new(),
+            kick_inertia: Vec::new(),
+            kick_cell_mass: drive.mass(),
+            damping: 0.0,
+            scratch: Vec::new(),
         };
         // Forces at the initial state: evaluate (no update) every pair in range.
         system.evaluate_pairs(None)?;
@@ -477,6 +637,42 @@ impl<M: ContactModel> System<M> {
         }
         Ok(())
     }
+    /// An artificial drag on the particles: every step multiplies the peculiar velocities and
+    /// the spins by `exp(-rate dt)` (Verlet schemes: by `exp(-rate dt/2)` after each half-kick;
+    /// Gear: after the corrector). `rate` in `1/t_St`; 0 (the default) switches it off. It is
+    /// not part of the model: it removes kinetic energy (not in the [`EnergyLedger`]) and
+    /// biases no static state (it vanishes at rest), for a preparation that only needs to
+    /// reach one (`softdyn_packing`'s compaction). Not saved in [`Continuation`]. Errors on a
+    /// negative or non-finite rate.
+    pub fn set_velocity_damping(&mut self, rate: f64) -> Result<(), StepError> {
+        if !(rate.is_finite() && rate >= 0.0) {
+            return Err(StepError::setup(format!(
+                "velocity damping rate {rate} must be finite and >= 0"
+            )));
+        }
+        self.damping = rate;
+        Ok(())
+    }
+
+    /// The drag rate of [`System::set_velocity_damping`].
+    pub fn velocity_damping(&self) -> f64 {
+        self.damping
+    }
+
+    /// Multiplies the peculiar velocities and spins by `exp(-damping dt)` (per particle: the
+    /// same bits in parallel).
+    fn damp(&mut self, dt: f64) {
+        if self.damping > 0.0 {
+            let f = (-self.damping * dt).exp();
+            for v in self.particles.velocity.iter_mut() {
+                *v *= f;
+            }
+            for w in self.particles.spin.iter_mut() {
+                *w *= f;
+            }
+        }
+    }
+
     /// Observables at the current state.
     pub fn observables(&self) -> &Observables {
         &self.last
@@ -550,14 +746,32 @@ impl<M: ContactModel> System<M> {
     fn evaluate_pairs(&mut self, dt: Option<f64>) -> Result<(), StepError> {
         let scheme = self.numerics.contact_scheme;
         let model = self.model;
+        let scaled = self.numerics.particle_scheme == ParticleScheme::Scaled;
+        let step_dt = self.numerics.dt;
+        let modes = model.modes();
+        let alpha = model.material().alpha;
         let mut slots = std::mem::take(&mut self.slots);
+        let len = self.list.len();
+        let mut next = std::mem::take(&mut self.next_states);
+        if next.len() != len {
+            next.clear();
+            next.resize(len, None);
+        }
+        let mut rows = std::mem::take(&mut self.stiff_rows);
+        if rows.len() != len {
+            rows.clear();
+            rows.resize(len, [0.0; 4]);
+        }
+        let failed = std::sync::atomic::AtomicBool::new(false);
         let this = &*self;
         this.list
             .pairs()
             .par_iter()
             .zip(this.states.par_iter())
+            .zip(next.par_iter_mut())
+            .zip(rows.par_iter_mut())
             .with_min_len(512)
-            .map(|(id, state)| {
+            .map(|(((id, state), next_state), stiff)| {
                 let (i, j) = id.indices();
                 let l = this
                     .cell
@@ -565,6 +779,7 @@ impl<M: ContactModel> System<M> {
                     .l;
                 let kin = this.kinematics(i, j, l);
                 if !model.in_cutoff(&kin) {
+                    *next_state = None;
                     return match state {
                         Some(t) => match model.evaluate(&t.state, &kin) {
                             Ok(r) => Slot::Left(r.elastic_energy + r.steric_energy),
@@ -592,25 +807,41 @@ impl<M: ContactModel> System<M> {
                             (Some(_), None) => (0.0, 0.0),
                             (None, _) => (0.0, stored),
                         };
-                        Slot::Active(
-                            PairOut {
-                                force_i: r.force_i,
-                                torque_i: r.torque_i,
-                                torque_j: r.torque_j,
-                                branch: l,
-                                dissipation: r.dissipation,
-                                stiffness_work,
-                                stored,
-                                entered,
-                            },
-                            next,
-                        )
+                        if scaled {
+                            *stiff = stiffness_rows(
+                                &r,
+                                kin.radius_i,
+                                kin.radius_j,
+                                modes,
+                                alpha,
+                                step_dt,
+                            );
+                        }
+                        *next_state = Some(next);
+                        Slot::Active(PairOut {
+                            force_i: r.force_i,
+                            torque_i: r.torque_i,
+                            torque_j: r.torque_j,
+                            branch: l,
+                            dissipation: r.dissipation,
+                            stiffness_work,
+                            stored,
+                            entered,
+                        })
                     }
-                    Err(e) => Slot::Failed(e),
+                    Err(e) => {
+                        failed.store(true, std::sync::atomic::Ordering::Relaxed);
+                        Slot::Failed(e)
+                    }
                 }
             })
             .collect_into_vec(&mut slots);
         self.slots = slots;
+        self.next_states = next;
+        self.stiff_rows = rows;
+        if !failed.into_inner() {
+            return Ok(());
+        }
         for (k, slot) in self.slots.iter().enumerate() {
             if let Slot::Failed(e) = slot {
                 let (i, j) = self.list.pairs()[k].indices();
@@ -625,43 +856,124 @@ impl<M: ContactModel> System<M> {
     /// time. Returns `(dissipation rate, stiffness work of the step, stored energy of the pairs
     /// that left minus that of the pairs that entered)`.
     fn commit_pairs(&mut self) -> (f64, f64, f64) {
-        for f in self.force.iter_mut() {
-            *f = Vector3::zeros();
-        }
-        for t in self.torque.iter_mut() {
-            *t = Vector3::zeros();
-        }
-        let mut fl = Matrix3::zeros();
-        let (mut dissipation, mut stiffness, mut stored, mut left) = (0.0, 0.0, 0.0, 0.0);
-        let mut entered = 0.0;
-        let mut active = 0;
         let rotation = self.model.modes().rotation;
-        for (k, slot) in self.slots.iter().enumerate() {
-            let (i, j) = self.list.pairs()[k].indices();
-            match slot {
-                Slot::Active(out, s) => {
-                    self.force[i] += out.force_i;
-                    self.force[j] -= out.force_i;
-                    if rotation {
-                        self.torque[i] += out.torque_i;
-                        self.torque[j] += out.torque_j;
+        let scaled = self.numerics.particle_scheme == ParticleScheme::Scaled;
+        let n = self.particles.len();
+        if self.incidence.start.len() != n + 1 {
+            self.incidence = Incidence::new(n, self.list.pairs());
+        }
+        if scaled {
+            self.kick_mass.resize(n, 0.0);
+            self.kick_inertia.resize(n, 0.0);
+        }
+        let slots = &self.slots;
+        let rows = &self.stiff_rows;
+        let inc = &self.incidence;
+        let (force, torque) = (&mut self.force, &mut self.torque);
+        let (kick_mass, kick_inertia) = (&mut self.kick_mass, &mut self.kick_inertia);
+        // Per particle, its pairs' contributions in increasing pair order: the same additions
+        // in the same order as a serial loop over the pairs, so the bits do not depend on the
+        // thread count (nor on this being parallel at all).
+        let gather = || {
+            force
+                .par_iter_mut()
+                .zip(torque.par_iter_mut())
+                .enumerate()
+                .with_min_len(128)
+                .for_each(|(p, (f, t))| {
+                    let mut fs = Vector3::zeros();
+                    let mut ts = Vector3::zeros();
+                    for &e in inc.of(p) {
+                        if let Slot::Active(out) = &slots[(e >> 1) as usize] {
+                            if e & 1 == 0 {
+                                fs += out.force_i;
+                                if rotation {
+                                    ts += out.torque_i;
+                                }
+                            } else {
+                                fs -= out.force_i;
+                                if rotation {
+                                    ts += out.torque_j;
+                                }
+                            }
+                        }
                     }
-                    // f = force on j from i = -force_i; sum f (x) l.
-                    fl -= out.force_i * out.branch.transpose();
-                    dissipation += out.dissipation;
-                    stiffness += out.stiffness_work;
-                    stored += out.stored;
-                    entered += out.entered;
-                    active += 1;
-                    self.states[k] = Some(*s);
-                }
-                Slot::Left(e) => {
-                    left += e;
-                    self.states[k] = None;
-                }
-                Slot::Inactive => self.states[k] = None,
-                Slot::Failed(_) => unreachable!("failed slots are reported before commit"),
+                    *f = fs;
+                    *t = ts;
+                });
+            if scaled {
+                // The cell's strains (gamma, H/H) move a branch by l_y e_x and l_y e_y:
+                // couplings |l_y| k_block to each of its particles.
+                kick_mass
+                    .par_iter_mut()
+                    .zip(kick_inertia.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(128)
+                    .for_each(|(p, (m, j))| {
+                        let (mut ms, mut js) = (0.0, 0.0);
+                        for &e in inc.of(p) {
+                            let k = (e >> 1) as usize;
+                            if let Slot::Active(out) = &slots[k] {
+                                let r = &rows[k];
+                                ms += r[0] + 2.0 * r[3] * out.branch.y.abs();
+                                js += if e & 1 == 0 { r[1] } else { r[2] };
+                            }
+                        }
+                        *m = ms;
+                        *j = js;
+                    });
             }
+        };
+        // Stress, energies and the cell's row: sums over the pairs in pair order.
+        let sums = || {
+            let mut fl = Matrix3::zeros();
+            let (mut dissipation, mut stiffness, mut stored, mut left) = (0.0, 0.0, 0.0, 0.0);
+            let (mut entered, mut cell_row) = (0.0, 0.0);
+            let mut active = 0;
+            for (k, slot) in slots.iter().enumerate() {
+                match slot {
+                    Slot::Active(out) => {
+                        if scaled {
+                            let ly = out.branch.y.abs();
+                            cell_row += 2.0 * rows[k][3] * ly * (ly + 1.0);
+                        }
+                        // f = force on j from i = -force_i; sum f (x) l.
+                        fl -= out.force_i * out.branch.transpose();
+                        dissipation += out.dissipation;
+                        stiffness += out.stiffness_work;
+                        stored += out.stored;
+                        entered += out.entered;
+                        active += 1;
+                    }
+                    Slot::Left(e) => left += e,
+                    Slot::Inactive => {}
+                    Slot::Failed(_) => unreachable!("failed slots are reported before commit"),
+                }
+            }
+            (
+                fl,
+                [dissipation, stiffness, stored, left, entered, cell_row],
+                active,
+            )
+        };
+        let ((), (fl, sums, active)) = rayon::join(gather, sums);
+        let [dissipation, stiffness, stored, left, entered, cell_row] = sums;
+        std::mem::swap(&mut self.states, &mut self.next_states);
+        self.swapped = true;
+        if scaled {
+            // J_kick = max(J, dt^2 S / THETA^2) and M_cell likewise: every linearised mode of
+            // the spins and the cell then has omega dt <= THETA (Gershgorin). The masses only
+            // where the bound exceeds SCALED_THETA_TRANSLATION (a safety net: raising m slows
+            // the physical motion, see the constant).
+            let dt = self.numerics.dt;
+            let c = dt * dt / (SCALED_THETA * SCALED_THETA);
+            let ct = dt * dt / (SCALED_THETA_TRANSLATION * SCALED_THETA_TRANSLATION);
+            for i in 0..n {
+                self.kick_mass[i] = (ct * self.kick_mass[i]).max(self.particles.mass[i]);
+                self.kick_inertia[i] = (c * self.kick_inertia[i]).max(self.particles.inertia[i]);
+            }
+            let mass = self.drive.mass();
+            self.kick_cell_mass = (c * cell_row / self.cell.volume()).max(mass);
         }
         self.contact_stress = fl;
         self.last.stored_energy = stored;
@@ -710,6 +1022,13 @@ impl<M: ContactModel> System<M> {
     /// term keeps the peculiar motion from gaining momentum from the streaming flow).
     #[inline]
     fn acceleration(&self, i: usize, v: &Vector3<f64>) -> Vector3<f64> {
+        self.acceleration_with_mass(i, v, self.particles.mass[i])
+    }
+
+    /// [`System::acceleration`] with the mass `m` in place of `m_i` (the kick mass of
+    /// [`ParticleScheme::Scaled`]).
+    #[inline]
+    fn acceleration_with_mass(&self, i: usize, v: &Vector3<f64>, m: f64) -> Vector3<f64> {
         let l_v = Vector3::new(
             self.cell.gamma_dot() * v.y,
             self.cell.h_dot() / self.cell.h() * v.y,
@@ -719,30 +1038,43 @@ impl<M: ContactModel> System<M> {
             Some(e) => self.force[i] + e,
             None => self.force[i],
         };
-        f / self.particles.mass[i] - l_v
+        f / m - l_v
     }
 
+    /// Saves what a step changes (O(N); the pair states and the list are saved only when the
+    /// step rebuilds the list, [`System::stash_list`], and the new states go to a second
+    /// buffer).
     fn save_backup(&mut self) {
+        self.swapped = false;
+        self.list_stashed = false;
+        let gear = self.numerics.particle_scheme == ParticleScheme::Gear;
         match &mut self.backup {
             Some(b) => {
-                b.particles.clone_from(&self.particles);
+                b.position.clone_from(&self.particles.position);
+                b.velocity.clone_from(&self.particles.velocity);
+                b.spin.clone_from(&self.particles.spin);
                 b.cell.clone_from(&self.cell);
-                b.states.clone_from(&self.states);
-                b.list.clone_from(&self.list);
-                b.gear.clone_from(&self.gear);
+                if gear {
+                    b.gear.clone_from(&self.gear);
+                }
                 b.force.clone_from(&self.force);
                 b.torque.clone_from(&self.torque);
                 b.external_force.clone_from(&self.external_force);
                 b.contact_stress = self.contact_stress;
                 b.last = self.last;
                 b.ledger = self.ledger;
+                b.kick_mass.clone_from(&self.kick_mass);
+                b.kick_inertia.clone_from(&self.kick_inertia);
+                b.kick_cell_mass = self.kick_cell_mass;
             }
             None => {
                 self.backup = Some(Box::new(Backup {
-                    particles: self.particles.clone(),
+                    position: self.particles.position.clone(),
+                    velocity: self.particles.velocity.clone(),
+                    spin: self.particles.spin.clone(),
                     cell: self.cell.clone(),
-                    states: self.states.clone(),
-                    list: self.list.clone(),
+                    states: Vec::new(),
+                    list: None,
                     gear: self.gear.clone(),
                     force: self.force.clone(),
                     torque: self.torque.clone(),
@@ -750,24 +1082,56 @@ impl<M: ContactModel> System<M> {
                     contact_stress: self.contact_stress,
                     last: self.last,
                     ledger: self.ledger,
+                    kick_mass: self.kick_mass.clone(),
+                    kick_inertia: self.kick_inertia.clone(),
+                    kick_cell_mass: self.kick_cell_mass,
                 }))
             }
         }
     }
 
+    /// Before the list is rebuilt within a step: the list and the pair states into the backup.
+    fn stash_list(&mut self) {
+        if let Some(b) = &mut self.backup {
+            b.states.clone_from(&self.states);
+            match &mut b.list {
+                Some(l) => l.clone_from(&self.list),
+                None => b.list = Some(self.list.clone()),
+            }
+            self.list_stashed = true;
+        }
+    }
+
     fn restore_backup(&mut self) {
+        if self.swapped {
+            std::mem::swap(&mut self.states, &mut self.next_states);
+            self.swapped = false;
+        }
         if let Some(b) = &self.backup {
-            self.particles.clone_from(&b.particles);
+            if self.list_stashed {
+                self.states.clone_from(&b.states);
+                if let Some(l) = &b.list {
+                    self.list.clone_from(l);
+                }
+                self.incidence = Incidence::new(self.particles.len(), self.list.pairs());
+                self.list_stashed = false;
+            }
+            self.particles.position.clone_from(&b.position);
+            self.particles.velocity.clone_from(&b.velocity);
+            self.particles.spin.clone_from(&b.spin);
             self.cell.clone_from(&b.cell);
-            self.states.clone_from(&b.states);
-            self.list.clone_from(&b.list);
-            self.gear.clone_from(&b.gear);
+            if self.numerics.particle_scheme == ParticleScheme::Gear {
+                self.gear.clone_from(&b.gear);
+            }
             self.force.clone_from(&b.force);
             self.torque.clone_from(&b.torque);
             self.external_force.clone_from(&b.external_force);
             self.contact_stress = b.contact_stress;
             self.last = b.last;
             self.ledger = b.ledger;
+            self.kick_mass.clone_from(&b.kick_mass);
+            self.kick_inertia.clone_from(&b.kick_inertia);
+            self.kick_cell_mass = b.kick_cell_mass;
         }
     }
 
@@ -782,9 +1146,15 @@ impl<M: ContactModel> System<M> {
     /// Kicks the cell rates by `dt_kick` with the current internal stress at time `t`.
     fn kick_cell(&mut self, dt_kick: f64, t: f64) -> Result<(), StepError> {
         let eps = self.cell.h_dot() / self.cell.h();
-        let (gdd, edd) =
+        let (sxy, syy) = (self.last.sigma[(0, 1)], self.last.sigma[(1, 1)]);
+        let scaled_cell = self.numerics.particle_scheme == ParticleScheme::Scaled
+            && self.kick_cell_mass != self.drive.mass();
+        let (gdd, edd) = if scaled_cell {
             self.drive
-                .accelerations(self.last.sigma[(0, 1)], self.last.sigma[(1, 1)], eps, t);
+                .accelerations_with_mass(sxy, syy, eps, t, self.kick_cell_mass)
+        } else {
+            self.drive.accelerations(sxy, syy, eps, t)
+        };
         let gamma_dot = self.cell.gamma_dot() + dt_kick * gdd;
         self.set_cell_rates(gamma_dot, eps + dt_kick * edd)
     }
@@ -794,12 +1164,49 @@ impl<M: ContactModel> System<M> {
     fn drift(
         &mut self,
         dt: f64,
-        disp: impl Fn(&Self, usize) -> Vector3<f64>,
+        disp: impl Fn(&Self, usize) -> Vector3<f64> + Sync,
     ) -> Result<(), StepError> {
         let deformation = self
             .cell
             .deform(dt)
             .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+        let n = self.particles.len();
+        if n >= PARALLEL_PARTICLES {
+            // The same per-particle arithmetic in parallel (bit-identical to the loop below).
+            let mut moved = std::mem::take(&mut self.scratch);
+            let this = &*self;
+            (0..n)
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|i| deformation.apply_to_position(&this.particles.position[i]) + disp(this, i))
+                .collect_into_vec(&mut moved);
+            if let Some(i) = moved.par_iter().position_first(|x| !finite3(x)) {
+                self.scratch = moved;
+                return Err(self.fail(
+                    None,
+                    StepErrorKind::NonFiniteParticle {
+                        particle: i,
+                        quantity: "position",
+                    },
+                ));
+            }
+            std::mem::swap(&mut self.particles.position, &mut moved);
+            self.scratch = moved;
+            let cell = &self.cell;
+            let wrapped = self
+                .particles
+                .position
+                .par_iter_mut()
+                .with_min_len(1024)
+                .try_for_each(|x| cell.wrap_position(x).map(|_| ()));
+            if wrapped.is_err() {
+                // Wrapping is idempotent: the serial pass names the first bad particle.
+                self.cell
+                    .wrap_positions(&mut self.particles.position)
+                    .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+            }
+            return Ok(());
+        }
         for i in 0..self.particles.len() {
             let d = disp(self, i);
             let x = deformation.apply_to_position(&self.particles.position[i]) + d;
@@ -827,10 +1234,12 @@ impl<M: ContactModel> System<M> {
             .list
             .needs_rebuild(&self.cell, &self.particles.position)
         {
+            self.stash_list();
             let old: Vec<PairId> = self.list.pairs().to_vec();
             self.list
                 .rebuild(&self.cell, &self.particles.position, &self.particles.radius)
                 .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+            self.incidence = Incidence::new(self.particles.len(), self.list.pairs());
             let map = match_pairs(&old, self.list.pairs());
             let mut states = Vec::with_capacity(map.len());
             for m in map {
@@ -881,7 +1290,7 @@ impl<M: ContactModel> System<M> {
         let time_before = self.time;
         let step_before = self.step;
         let result = match self.numerics.particle_scheme {
-            ParticleScheme::Verlet => self.step_verlet(),
+            ParticleScheme::Verlet | ParticleScheme::Scaled => self.step_verlet(),
             ParticleScheme::Gear => self.step_gear(),
         };
         if let Err(mut e) = result {
@@ -914,33 +1323,79 @@ impl<M: ContactModel> System<M> {
         self.ledger.cutoff_loss += left;
     }
 
+    /// The Verlet kick of the velocities and spins over `dt_kick` with the current forces and
+    /// torques: with the true masses, or the kick masses of [`ParticleScheme::Scaled`].
+    fn kick_particles(&mut self, dt_kick: f64) {
+        let rotation = self.model.modes().rotation;
+        let n = self.particles.len();
+        if n >= PARALLEL_PARTICLES {
+            // The arithmetic of `acceleration_with_mass`, per particle, in parallel.
+            let scaled = self.numerics.particle_scheme == ParticleScheme::Scaled;
+            let (gamma_dot, rate) = (self.cell.gamma_dot(), self.cell.h_dot() / self.cell.h());
+            let p = &mut self.particles;
+            let (force, torque, external) = (&self.force, &self.torque, &self.external_force);
+            let (kick_mass, kick_inertia) = (&self.kick_mass, &self.kick_inertia);
+            let (mass, inertia) = (&p.mass, &p.inertia);
+            p.velocity
+                .par_iter_mut()
+                .zip(p.spin.par_iter_mut())
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(i, (v, w))| {
+                    let (m, j) = if scaled {
+                        (kick_mass[i], kick_inertia[i])
+                    } else {
+                        (mass[i], inertia[i])
+                    };
+                    let l_v = Vector3::new(gamma_dot * v.y, rate * v.y, 0.0);
+                    let f = match external.get(i) {
+                        Some(e) => force[i] + e,
+                        None => force[i],
+                    };
+                    let a = f / m - l_v;
+                    *v += a * dt_kick;
+                    if rotation {
+                        *w += torque[i] * (dt_kick / j);
+                    }
+                });
+            return;
+        }
+        if self.numerics.particle_scheme == ParticleScheme::Scaled {
+            for i in 0..n {
+                let v = self.particles.velocity[i];
+                let a = self.acceleration_with_mass(i, &v, self.kick_mass[i]);
+                self.particles.velocity[i] = v + a * dt_kick;
+                if rotation {
+                    self.particles.spin[i] += self.torque[i] * (dt_kick / self.kick_inertia[i]);
+                }
+            }
+        } else {
+            for i in 0..n {
+                let v = self.particles.velocity[i];
+                self.particles.velocity[i] = v + self.acceleration(i, &v) * dt_kick;
+                if rotation {
+                    self.particles.spin[i] +=
+                        self.torque[i] * (dt_kick / self.particles.inertia[i]);
+                }
+            }
+        }
+    }
+
     /// Velocity Verlet: kick (dt/2), drift (dt, with the cell's deformation), pair update,
     /// kick (dt/2). The cell rates are kicked like the velocities.
     fn step_verlet(&mut self) -> Result<(), StepError> {
         let dt = self.numerics.dt;
-        let rotation = self.model.modes().rotation;
-        let n = self.particles.len();
         self.kick_cell(0.5 * dt, self.time)?;
-        for i in 0..n {
-            let v = self.particles.velocity[i];
-            self.particles.velocity[i] = v + self.acceleration(i, &v) * (0.5 * dt);
-            if rotation {
-                self.particles.spin[i] += self.torque[i] * (0.5 * dt / self.particles.inertia[i]);
-            }
-        }
+        self.kick_particles(0.5 * dt);
+        self.damp(0.5 * dt);
         self.drift(dt, |s, i| s.particles.velocity[i] * dt)?;
         self.update_list()?;
         self.time += dt;
         self.step += 1;
         self.evaluate_pairs(Some(dt))?;
         self.finish_pairs(dt);
-        for i in 0..n {
-            let v = self.particles.velocity[i];
-            self.particles.velocity[i] = v + self.acceleration(i, &v) * (0.5 * dt);
-            if rotation {
-                self.particles.spin[i] += self.torque[i] * (0.5 * dt / self.particles.inertia[i]);
-            }
-        }
+        self.kick_particles(0.5 * dt);
+        self.damp(0.5 * dt);
         self.check_velocities()?;
         self.refresh_observables();
         self.kick_cell(0.5 * dt, self.time)?;
@@ -998,6 +1453,7 @@ impl<M: ContactModel> System<M> {
                 self.gear.spin_rate2[i] += dw * (1.0 / dt);
             }
         }
+        self.damp(dt);
         self.check_velocities()?;
         self.cell
             .wrap_positions(&mut self.particles.position)

@@ -229,7 +229,7 @@ fn cell_accelerates_at_the_stress_imbalance_over_its_mass() {
         let eps_a = a.h_dot / a.height;
         let moved = a.height / b.height; // H_dot held over the drift
         let (gamma_dot, eps) = match scheme {
-            ParticleScheme::Verlet => {
+            ParticleScheme::Verlet | ParticleScheme::Scaled => {
                 let eps_half = (eps_a + 0.5 * dt * normal(&a, eps_a)) * moved;
                 (
                     a.gamma_dot + 0.5 * dt * (shear(&a) + shear(&b)),

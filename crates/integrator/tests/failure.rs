@@ -50,7 +50,7 @@ fn fail_and_check<M: ContactModel>(s: &mut System<M>, max: u64) -> softdyn_integ
 }
 
 /// Checks the error of a gap that went non-positive: kind, pair, dt, and a message naming
-/// the time, the pair, the gap values and the hint. Returns `(h, h_previous)`.
+/// the time, the pair, the gap values, the cause and the remedy. Returns `(h, h_previous)`.
 fn check_gap_error(e: &softdyn_integrator::StepError, dt: f64, dt_over_tm: f64) -> (f64, f64) {
     let (i, j) = e.pair.expect("the error names the pair");
     assert!(i < j);
@@ -68,17 +68,44 @@ fn check_gap_error(e: &softdyn_integrator::StepError, dt: f64, dt_over_tm: f64) 
     };
     assert!(h <= 0.0, "{e}");
     let text = e.to_string();
-    for needle in [
+    let mut needles = vec![
         format!("at t = {:.6e} t_St", e.time),
         format!("in pair ({i}, {j})"),
         format!("h = {h:e}"),
-        format!("was {h_previous:e}"),
         format!("{dt_over_tm:.3} t_M"),
-        "lower dt_over_tm".to_string(),
-        "implicit".to_string(),
-        "last good state was kept".to_string(),
-    ] {
+        "lower numerics.dt_over_tm".to_string(),
+    ];
+    let overshoot = matches!(
+        e.kind,
+        StepErrorKind::Contact(ContactError::NonPositiveGap { dt, .. }) if dt > 0.0
+    );
+    if overshoot {
+        // The explicit update of a live pair's gap went through zero.
+        needles.extend([
+            format!("was {h_previous:e}"),
+            "the explicit update of the gap overshot zero".to_string(),
+            "implicit".to_string(),
+        ]);
+    } else {
+        // A pair found already overlapping: the particles moved too far in one step.
+        needles.extend([
+            "interpenetrate".to_string(),
+            "moved through each other's surfaces within one step".to_string(),
+            "the motion is unstable at this time step".to_string(),
+        ]);
+    }
+    for needle in needles {
         assert!(text.contains(&needle), "`{needle}` missing from: {text}");
+    }
+    assert!(!text.contains("dt = 0e0"), "{text}");
+    assert!(e.smaller_dt_helps());
+    if overshoot {
+        // The remedy offers only what can help: no switch to implicit when it is already so.
+        let implicit = e.remedy(Some(true));
+        assert!(implicit.contains("already implicit"), "{implicit}");
+        assert!(!implicit.contains("switch to"), "{implicit}");
+        let explicit = e.remedy(Some(false));
+        assert!(explicit.contains("--contact-scheme implicit"), "{explicit}");
     }
     (h, h_previous)
 }
@@ -171,6 +198,17 @@ fn a_collapsing_cell_fails_and_restores_the_cell() {
             e.kind
         );
         assert!(e.to_string().contains("H (gradient, y)"), "{e}");
+        // Its own cause and remedy: more particles, not a smaller time step.
+        let remedy = e.remedy(Some(false));
+        for needle in [
+            "too small for the interaction range",
+            "more particles",
+            "cannot help",
+        ] {
+            assert!(remedy.contains(needle), "`{needle}` missing from: {remedy}");
+        }
+        assert!(!remedy.contains("dt_over_tm"), "{remedy}");
+        assert!(!e.smaller_dt_helps());
     }
 }
 
@@ -205,6 +243,7 @@ fn a_failure_after_the_pair_commit_restores_forces_and_ledger_too() {
                 .contains("particle 0 has a non-finite velocity"),
             "{e}"
         );
+        assert!(e.to_string().contains("became unstable"), "{e}");
     }
 }
 

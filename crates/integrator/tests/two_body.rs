@@ -114,7 +114,7 @@ fn compare(h0: f64, contact: Scheme, schemes: &[ParticleScheme], full_model: boo
                 "h0 {h0} {scheme:?}: t_sep {t} vs two-body {reference}"
             );
             let bound = match scheme {
-                ParticleScheme::Verlet => 1e-9,
+                ParticleScheme::Verlet | ParticleScheme::Scaled => 1e-9,
                 ParticleScheme::Gear => 1e-6,
             };
             assert!(

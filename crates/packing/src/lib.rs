@@ -10,7 +10,8 @@ mod summary;
 
 pub use loose::{MIN_LOOSE_GAP, loose_configuration};
 pub use prepare::{
-    CHECK_EVERY, COMPACTION_CELL_TIME, COMPACTION_DT_OVER_TM, Prepared, Progress,
-    RELAXATION_MIN_TIME, Stage, prepare,
+    CHECK_EVERY, COMPACTION_CELL_TIME, COMPACTION_DAMPING, COMPACTION_DT_OVER_TM,
+    COMPACTION_MAX_DT_OVER_TM, Prepared, Progress, RELAXATION_MIN_TIME, Stage,
+    compaction_dt_over_tm, prepare,
 };
 pub use summary::{LOAD_BEARING_FRACTION, PackingSummary, summarize};

@@ -2,11 +2,15 @@
 //!
 //! The route (`docs/model.md`, "Preparation"):
 //! 1. **Compaction** (fast, not the physics of interest): the scene's material, the normal
-//!    mode only, the `implicit` contact scheme with velocity Verlet at `dt = 10 t_M`, and a
-//!    slow cell (`t_cell = 1 t_St`, so the box closes at a rate of about `1/t_St` and the
-//!    lubricated approach of the surfaces stays gentle). Only `H` moves. It runs until all
-//!    three thresholds of `[prepare]` hold at once: mean kinetic energy per particle,
-//!    `|H_dot|/H` and `|p_yy - P|/P`. A step that fails is retried with half the time step.
+//!    mode only, the `implicit` contact scheme with the stiffness-scaled Verlet scheme at
+//!    `dt = min(t_i / 10, 60 t_M)` ([`compaction_dt_over_tm`]; 60 t_M for the paper's
+//!    `t_i = 0.1`, `kappa = 1e-3`) and a light drag on the particles
+//!    ([`COMPACTION_DAMPING`], zero at rest), and a slow cell (`t_cell = 1 t_St`, so the box
+//!    closes at a rate of about `1/t_St` and the lubricated approach of the surfaces stays
+//!    gentle). Only `H` moves. It runs until all three thresholds of `[prepare]` hold at once:
+//!    mean kinetic energy per particle, `|H_dot|/H` and `|p_yy - P|/P`. A step that fails is
+//!    retried with half the time step. (Before issue 12: plain Verlet at `10 t_M`, no drag,
+//!    3-8x the CPU time.)
 //! 2. **Relaxation** under the scene's real parameters (modes, schemes, `dt`, cell response
 //!    time `t_cell = 0.25 t_i`) for at least [`RELAXATION_MIN_TIME`], and until the three
 //!    thresholds hold again: the packing is static under the dynamics it will be sheared with.
@@ -18,8 +22,27 @@ use softdyn_experiment::{ExperimentError, Simulation, drive, numerics};
 use softdyn_integrator::{CellDrive, Particles};
 use softdyn_scene::{ContactScheme, Modes, ParticleScheme, Preset, Scene};
 
-/// Time step of the compaction stage over the Maxwell time.
+/// Smallest time step of the compaction stage over the Maxwell time (the step it took before
+/// issue 12, with plain Verlet): the compaction steps at [`compaction_dt_over_tm`], at least
+/// this and at most [`COMPACTION_MAX_DT_OVER_TM`]; a failed step is retried with half of it.
 pub const COMPACTION_DT_OVER_TM: f64 = 10.0;
+/// Largest time step of the compaction stage over the Maxwell time (issue 12): with the
+/// stiffness-scaled Verlet scheme and [`COMPACTION_DAMPING`], 60 t_M compacts the paper's
+/// packings (`t_i = 0.1`) with the final thresholds met in 3-8x less CPU time than plain
+/// Verlet at 10 t_M.
+pub const COMPACTION_MAX_DT_OVER_TM: f64 = 60.0;
+
+/// The compaction's time step over `t_M` for a scene: `t_i / 10` (the particles' inertia
+/// resolved), between [`COMPACTION_DT_OVER_TM`] and [`COMPACTION_MAX_DT_OVER_TM`].
+pub fn compaction_dt_over_tm(scene: &Scene) -> f64 {
+    (0.1 * scene.material.ti / scene.material.t_m())
+        .clamp(COMPACTION_DT_OVER_TM, COMPACTION_MAX_DT_OVER_TM)
+}
+/// Rate of the artificial drag on the particles during the compaction, in `1/t_St`
+/// (`System::set_velocity_damping`): it removes the kinetic energy that the large step leaves in
+/// the contacts' fast vibrations (without it the mean kinetic energy stalls near 2e-7 at
+/// 60 t_M, above the threshold), and it vanishes at rest. The relaxation has none.
+pub const COMPACTION_DAMPING: f64 = 10.0;
 /// Cell response time of the compaction stage, in `t_St`.
 pub const COMPACTION_CELL_TIME: f64 = 1.0;
 /// Shortest relaxation under the scene's real parameters, in `t_St`.
@@ -77,6 +100,14 @@ fn converged(p: &Progress, scene: &Scene) -> bool {
         && p.height_rate < t.max_height_rate
 }
 
+/// Sets the compaction's drag on the system.
+fn set_damping(sim: &mut Simulation, rate: f64) {
+    let _ = match sim {
+        Simulation::Normal(s) => s.set_velocity_damping(rate),
+        Simulation::Full(s) => s.set_velocity_damping(rate),
+    };
+}
+
 /// The compaction scene: the scene's material, normal mode only, fast numerics.
 fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
     let mut s = scene.clone();
@@ -85,7 +116,7 @@ fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
         rotation: false,
     };
     s.numerics.preset = Preset::Custom;
-    s.numerics.particle_scheme = ParticleScheme::Verlet;
+    s.numerics.particle_scheme = ParticleScheme::Scaled;
     s.numerics.contact_scheme = ContactScheme::Implicit;
     s.numerics.dt_over_tm = dt_over_tm;
     s
@@ -93,7 +124,7 @@ fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
 
 /// Runs `sim` until `done` or `max_time`, checking every [`CHECK_EVERY`]; a failed step is
 /// retried from the last good state with half the time step when `retry` is set (compaction
-/// only), up to 6 halvings.
+/// only), down to [`COMPACTION_DT_OVER_TM`] / 64.
 fn run_until(
     sim: &mut Simulation,
     stage: Stage,
@@ -131,7 +162,12 @@ fn run_until(
                     let snap = sim.to_snapshot(&s, softdyn_scene::StateKind::Packing);
                     let numerics = numerics(&s)?;
                     let drive = sim.drive();
+                    let damping = match sim {
+                        Simulation::Normal(s) => s.velocity_damping(),
+                        Simulation::Full(s) => s.velocity_damping(),
+                    };
                     *sim = Simulation::from_snapshot("(compaction)", &snap, &s, drive, numerics)?;
+                    set_damping(sim, damping);
                 }
                 _ => return Err(e.into()),
             },
@@ -178,7 +214,7 @@ pub fn prepare(
     let particles = Particles::spheres(positions, radii, scene.material.ti);
 
     // Stage 1: compaction.
-    let mut dt_over_tm = COMPACTION_DT_OVER_TM;
+    let mut dt_over_tm = compaction_dt_over_tm(scene);
     let fast = compaction_scene(scene, dt_over_tm);
     let slow_cell = CellDrive {
         pressure: Some(1.0),
@@ -194,6 +230,7 @@ pub fn prepare(
         Vec::new(),
         None,
     )?;
+    set_damping(&mut sim, COMPACTION_DAMPING);
     let max_time = scene.prepare.max_time;
     let p1 = run_until(
         &mut sim,

@@ -15,6 +15,12 @@ pub enum ParticleScheme {
     Gear,
     /// Velocity Verlet; no extra state.
     Verlet,
+    /// Velocity Verlet with stiffness-scaled inertia (issue 12): in the kicks, a particle's
+    /// mass and moment of inertia are raised where its pairs' stiffness over one step would
+    /// put `omega dt` above 1.6 (Verlet's limit is 2); elsewhere they are the true ones. It
+    /// lifts the limit that the spins set on `dt` (`J = m d^2/10` turned by tangential
+    /// springs at arm `R`). No extra state.
+    Scaled,
 }
 
 /// Update of the per-pair contact states (`delta`, `theta`), MODEL.md Eq. (B2).
@@ -88,11 +94,12 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
 ///
 /// On one N = 150 packing at `tau = 0.5`, Delta moved by 0.04 % (`h0 = 5e-2`) and 0.16 %
 /// (`h0 = 2e-3`) against [`FAITHFUL`], the largest deviation of gamma(t) was 4e-4, and the run
-/// was 14-22x cheaper in wall time. `dt = 20 t_M` fails (particle inertia: a gap closes within
-/// a step); the explicit update fails at `10 t_M` and is within 0.2 % at `5 t_M`, a margin of
-/// only 2 on its stability limit, so the implicit update at `10 t_M` is preferred. Change the
-/// numbers HERE only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read
-/// them from this constant (the default scene text only refers to it by name).
+/// was 14-22x cheaper in wall time. `dt = 20 t_M` fails with plain Verlet (the spins, `J = m
+/// d^2/10` turned by the tangential springs at arm `R`, oscillate with `omega dt > 2`);
+/// [`ParticleScheme::Scaled`] lifts that limit (`docs/accuracy.md`) but is not the default
+/// until its accuracy is measured at full N on both accuracy points. Change the numbers HERE
+/// only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them from this
+/// constant (the default scene text only refers to it by name).
 pub const FAST: NumericsPreset = NumericsPreset {
     particle_scheme: ParticleScheme::Verlet,
     contact_scheme: ContactScheme::Implicit,

@@ -774,7 +774,7 @@ impl Scene {
         interval(
             "numerics.skin",
             n.skin,
-            Closed(0.0),
+            Open(0.0),
             Closed(1.0),
             "Verlet-list skin in d",
         )?;

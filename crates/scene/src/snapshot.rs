@@ -586,7 +586,26 @@ fn diagnose(file: &str, bytes: &[u8], e: &serde_json::Error) -> StateError {
             file: file_s.clone(),
             message: e.to_string(),
         },
-        Category::Syntax => malformed(String::new(), strip_location(e)),
+        Category::Syntax => match non_finite_token(bytes, e.line(), e.column()) {
+            // JSON has no NaN or infinity: name the value and, from a copy with `null` in its
+            // place, the field.
+            Some((token, patched)) => {
+                let field = serde_json::from_slice::<Value>(&patched)
+                    .ok()
+                    .and_then(|v| locate(&v))
+                    .map(|(f, _)| f)
+                    .unwrap_or_default();
+                malformed(
+                    field,
+                    format!(
+                        "`{token}` is not a number a state file can hold (NaN or infinite): the \
+                         state was written by a run that had blown up, or the file was edited; \
+                         every value must be a finite number"
+                    ),
+                )
+            }
+            None => malformed(String::new(), strip_location(e)),
+        },
         Category::Data => {
             let Ok(v) = serde_json::from_slice::<Value>(bytes) else {
                 return malformed(String::new(), strip_location(e));
@@ -631,6 +650,42 @@ fn diagnose(file: &str, bytes: &[u8], e: &serde_json::Error) -> StateError {
             }
         }
     }
+}
+
+/// The NaN or infinity (`NaN`, `-Infinity`, `inf`, ...) at or just before the 1-based `line` and
+/// `column` of a syntax error, with a copy of `bytes` that has `null` in its place.
+fn non_finite_token(bytes: &[u8], line: usize, column: usize) -> Option<(String, Vec<u8>)> {
+    let start = bytes
+        .split_inclusive(|&b| b == b'\n')
+        .take(line.saturating_sub(1))
+        .map(<[u8]>::len)
+        .sum::<usize>();
+    let line_end = bytes[start..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |p| start + p);
+    let at = (start + column.saturating_sub(1)).min(line_end.saturating_sub(1));
+    let word = |b: u8| b.is_ascii_alphanumeric() || b == b'-' || b == b'+' || b == b'.';
+    if at < start || !word(*bytes.get(at)?) {
+        return None;
+    }
+    let mut lo = at;
+    while lo > start && word(bytes[lo - 1]) {
+        lo -= 1;
+    }
+    let mut hi = at;
+    while hi < line_end && word(bytes[hi]) {
+        hi += 1;
+    }
+    let token = std::str::from_utf8(&bytes[lo..hi]).ok()?;
+    let bare = token.trim_start_matches(['-', '+']).to_ascii_lowercase();
+    if !matches!(bare.as_str(), "nan" | "inf" | "infinity") {
+        return None;
+    }
+    let mut patched = bytes[..lo].to_vec();
+    patched.extend_from_slice(b"null");
+    patched.extend_from_slice(&bytes[hi..]);
+    Some((token.to_owned(), patched))
 }
 
 /// serde_json's message without its " at line L column C" suffix (reported separately).

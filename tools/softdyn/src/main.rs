@@ -4,8 +4,10 @@
 //! the result. Errors are printed as `error: ...` on stderr with a non-zero exit status.
 
 mod cmd;
+mod lock;
 mod output;
 mod progress;
+mod replace;
 mod scene_args;
 
 use clap::{Parser, Subcommand};

@@ -25,6 +25,36 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BoxError> {
         .map_err(|e| format!("cannot write '{}': {e}", path.display()).into())
 }
 
+/// Checks, before any work, that the file `path` can be written: its folder is created if
+/// needed (with `create_dir`; otherwise it must exist), `path` is not a folder, and a file can
+/// be created in that folder (a probe file is created and removed), so that an output path
+/// that cannot work fails at once and not after the computation.
+pub fn check_writable(path: &Path, create_dir: bool) -> Result<(), BoxError> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(dir) = dir.filter(|_| create_dir) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create the folder '{}': {e}", dir.display()))?;
+    }
+    if path.is_dir() {
+        return Err(format!("'{}' is a folder, expected a file name", path.display()).into());
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("'{}' has no file name", path.display()))?;
+    let probe = dir.unwrap_or(Path::new(".")).join(format!(
+        ".{}.probe-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| format!("cannot write '{}': {e}", path.display()))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 /// `x` in `%.4e` style (`1.0234e-5`), or `0` for an exact zero.
 pub fn sci(x: f64) -> String {
     if x == 0.0 {
@@ -37,6 +67,17 @@ pub fn sci(x: f64) -> String {
 /// A log10 value with two decimals, or `-` when undefined (zero time).
 pub fn log10_text(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_owned(), |v| format!("{v:.2}"))
+}
+
+/// `x` as written in a scene (the shortest text that reads back to the same number), in
+/// scientific form when plain digits would be long: `0.05`, `1`, `1e300`, `2.5e-7`.
+pub fn short(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// Writes `warning: {msg}` on stderr (a closed stderr is ignored).

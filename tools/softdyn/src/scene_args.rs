@@ -198,11 +198,42 @@ pub fn print_warnings(scene: &Scene) {
 }
 
 /// Before a preparation, before any work: refuses a scene whose compressed cell cannot hold
-/// twice the interaction range ([`Scene::check_preparable`], with the smallest N that fits).
+/// twice the interaction range ([`Scene::check_preparable`], with the smallest N that fits),
+/// and one whose particles are too light for the compaction stage ([`check_compaction_ti`]).
 pub fn refuse_unpreparable(scene: &Scene) -> Result<(), BoxError> {
     scene
         .check_preparable()
-        .map_err(|e| format!("cannot prepare this scene: {e}").into())
+        .map_err(|e| format!("cannot prepare this scene: {e}"))?;
+    check_compaction_ti(scene).map_err(|e| format!("cannot prepare this scene: {e}").into())
+}
+
+/// The compaction stage of `prepare` steps at `dt = COMPACTION_DT_OVER_TM t_M` whatever the
+/// scene's own time step (`softdyn_packing`, docs/model.md), and particles are resolved only
+/// when `dt <= t_i / 10` (the rule the scene applies to its own `dt`). Lighter particles are
+/// thrown through each other in the first steps: measured at N = 60 and kappa = 1e-3 (on the
+/// loaded 2-core development box), `ti <= 3e-3` fails within five steps, `ti = 4e-3` had not
+/// finished after 400 s, and `ti = 7e-3` survives only by halving the step four times, 12
+/// times slower than `ti = 0.1` (354 s against 30 s). So a scene with `t_i < 10 dt` (about
+/// 1e-2 t_St at kappa = 1e-3) is refused before any work, with the reason.
+pub fn check_compaction_ti(scene: &Scene) -> Result<(), String> {
+    let m = &scene.material;
+    let dt = softdyn_packing::COMPACTION_DT_OVER_TM * m.t_m();
+    let ti_min = 10.0 * dt;
+    if m.ti < ti_min {
+        return Err(format!(
+            "material.ti = {} is too small: prepare compacts the loose box with a time step of \
+             {} t_M = {} t_St (whatever numerics.dt_over_tm), and the particles' inertia needs a \
+             time step of at most t_i / 10 = {} t_St: particles this light are thrown through \
+             each other in the first steps (the compaction fails, or crawls at a step many times \
+             smaller); raise material.ti (--ti) to at least {} (the paper: 0.1)",
+            crate::output::short(m.ti),
+            softdyn_packing::COMPACTION_DT_OVER_TM,
+            crate::output::num(dt),
+            crate::output::num(m.ti / 10.0),
+            crate::output::num(ti_min)
+        ));
+    }
+    Ok(())
 }
 
 /// Prints the scene's remarks and those on its loose box ([`Scene::prepare_warnings`]), for the
@@ -242,6 +273,8 @@ pub enum ParticleSchemeArg {
     Gear,
     /// Velocity Verlet.
     Verlet,
+    /// Velocity Verlet with stiffness-scaled inertia (lifts the spins' limit on dt).
+    Scaled,
 }
 
 impl From<ParticleSchemeArg> for ParticleScheme {
@@ -249,6 +282,7 @@ impl From<ParticleSchemeArg> for ParticleScheme {
         match p {
             ParticleSchemeArg::Gear => ParticleScheme::Gear,
             ParticleSchemeArg::Verlet => ParticleScheme::Verlet,
+            ParticleSchemeArg::Scaled => ParticleScheme::Scaled,
         }
     }
 }

@@ -303,15 +303,20 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
         "{} vtk snapshots for t = 0 .. 2 every 0.5",
         vtk.len()
     );
-    let first = std::fs::read_to_string(run.join("vtk/state_000000.vtk")).expect("vtk file");
+    let first = std::fs::read(run.join("vtk/state_000000.vtu")).expect("vtu file");
+    let first = String::from_utf8_lossy(&first);
     for key in [
-        "POINTS 80 double",
-        "SCALARS radius",
-        "VECTORS velocity",
-        "VECTORS spin",
+        "type=\"UnstructuredGrid\"",
+        "NumberOfPoints=\"80\"",
+        "Name=\"radius\"",
+        "Name=\"velocity\"",
+        "Name=\"spin\"",
+        "Name=\"force\"",
+        "<AppendedData encoding=\"raw\">",
     ] {
-        assert!(first.contains(key), "vtk lacks {key}");
+        assert!(first.contains(key), "vtu lacks {key}");
     }
+    assert!(run.join("vtk/particles.pvd").is_file() && run.join("vtk/cell.pvd").is_file());
 
     // analyze RUN_DIR --plot.
     let text = ok(&dir, &["analyze", "run/", "--plot"]);
@@ -464,7 +469,8 @@ fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, 
         noise: 1e-4,
         seed,
         dt: 0.02,
-        t_max: 3.0 * delta,
+        // Long enough for the flow to pass 100 % strain (the rate-rise reading needs it).
+        t_max: (3.0 * delta).max(delta + 30.0),
     };
     let series = curve.series().expect("synthetic series");
     let mut csv = String::from("t,gamma\n");
@@ -486,6 +492,7 @@ fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, 
         steps: 1,
         wall_seconds: 0.0,
         rows: series.len() as u64,
+        failure: None,
     };
     let json = serde_json::to_string_pretty(&record).expect("run.json");
     std::fs::write(dir.join("run.json"), json).expect("run.json");
@@ -514,6 +521,24 @@ fn sweep_fits_b_of_runs_with_known_creep_times() {
     let b = number_after(&text, "b =");
     assert!((b - b_true).abs() < 0.02 * b_true, "b = {b}:\n{text}");
     assert!(text.contains("n = 4 flowing runs"), "{text}");
+    // The rate-rise reading: a sharp knee at Delta is where the smoothed rate completes half of
+    // its rise, so b comes out the same; --reading needs --sweep.
+    let mut rise: Vec<&str> = argv
+        .iter()
+        .map(|a| if *a == "out" { "out-rise" } else { a })
+        .collect();
+    rise.extend(["--reading", "rise-half"]);
+    let rise_text = ok(&dir, &rise);
+    assert!(rise_text.contains("reading: t_rise_half"), "{rise_text}");
+    let b_rise = number_after(&rise_text, "b =");
+    assert!(
+        (b_rise - b_true).abs() < 0.03 * b_true,
+        "b = {b_rise}:\n{rise_text}"
+    );
+    let out = softdyn(&dir, &["analyze", "runs/h0-0.002", "--reading", "rise-90"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "a usage error: {err}");
+    assert!(err.contains("--sweep"), "{err}");
     let rows = softdyn_analysis::read_sweep_csv(&dir.join("out/sweep.csv")).expect("sweep.csv");
     assert_eq!(rows.len(), 4);
     for r in &rows {
@@ -713,7 +738,7 @@ fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
     assert!(err.contains("nothing to resume"), "{err}");
     shear("early/", &["--max-steps", &s001]);
     let err = fails(&dir, &["shear", "--resume", "early/"]);
-    assert!(err.contains("no checkpoint yet"), "{err}");
+    assert!(err.contains("before its first checkpoint"), "{err}");
 
     // A run started before the separation columns existed (its checkpoint has no
     // tracked_pairs, its series 13 columns) resumes without them, to the same 13 columns as

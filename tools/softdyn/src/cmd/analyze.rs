@@ -8,8 +8,8 @@ use softdyn_analysis::plot::{
     OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
 };
 use softdyn_analysis::{
-    Analysis, BFit, DEFAULT_H_SEP, DeltaOptions, FitLine, RunParams, Series, State, SweepRow,
-    analyze, fit_b, group_by_h0, t_sep_eq5, write_sweep_csv,
+    ANALYSIS_SCHEMA_VERSION, Analysis, AnalysisError, BFit, DEFAULT_H_SEP, DeltaOptions, FitLine,
+    RunParams, Series, State, SweepRow, analyze, fit_b, group_by_h0, t_sep_eq5, write_sweep_csv,
 };
 use softdyn_experiment::shear::{RunRecord, files};
 use std::fmt::Write as _;
@@ -24,7 +24,10 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///
 ///   softdyn analyze RUN_DIR [--plot]
 ///       reads RUN_DIR/series.csv and the ramp time beta from RUN_DIR/run.json, writes
-///       RUN_DIR/analysis.json and, with --plot, RUN_DIR/gamma.png
+///       RUN_DIR/analysis.json and, with --plot, RUN_DIR/gamma.png (RUN_DIR/series.csv may be
+///       given for RUN_DIR; another file is read as with --series). A run that has not finished
+///       (killed, still running, failed) is analysed as it is and said to be unfinished, in
+///       the report and in analysis.json ("unfinished": why)
 ///   softdyn analyze --series FILE.csv [--beta 1] [--out analysis.json] [--plot]
 ///       any series with the columns t (t_St) and gamma; writes --out if given, and gamma.png
 ///       beside it (or beside the series)
@@ -33,7 +36,7 @@ pub const GAMMA_PNG: &str = "gamma.png";
 ///       Delta/t_sep) in DIR/sweep.csv, the fit Delta = b t_sep (least squares in log space,
 ///       b with its standard error), and with --plot DIR/delta_vs_h0.png (the paper's Fig. 3)
 ///       and DIR/gamma_overlay.png. A run without analysis.json (or with one older than its
-///       series) is analysed first. A run folder with run.json and analysis.json but no
+///       series) is analysed first; a folder given twice is counted once. A run folder with run.json and analysis.json but no
 ///       series.csv (the light results of data/results/) is taken with its analysis as it is,
 ///       and left out of gamma_overlay.png only.
 ///
@@ -98,6 +101,67 @@ pub struct Args {
     /// value is redone.
     #[arg(long, value_name = "GAMMA", allow_hyphen_values = true)]
     pub max_strain: Option<f64>,
+    /// With --sweep, the creep time fitted and tabulated: `lines` (the two-line Delta), or the
+    /// rate-rise reading, `rise-half` / `rise-90` (when the smoothed strain rate has completed
+    /// half / 90 % of its rise from the creep to the flow rate; a run counts when it has that
+    /// time and its strain passed 100 %).
+    #[arg(long, value_enum, default_value_t = Reading::Lines, requires = "sweep")]
+    pub reading: Reading,
+}
+
+/// Which creep time a sweep fits and tabulates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Reading {
+    /// The two-line Delta of the paper's Fig. 2b.
+    Lines,
+    /// The time the smoothed strain rate has completed half of its rise.
+    RiseHalf,
+    /// The time it has completed 90 % of its rise.
+    #[value(name = "rise-90")]
+    Rise90,
+}
+
+impl Reading {
+    fn label(self) -> &'static str {
+        match self {
+            Reading::Lines => "Delta (two lines)",
+            Reading::RiseHalf => "t_rise_half (half of the rate's rise)",
+            Reading::Rise90 => "t_rise_90 (90 % of the rate's rise)",
+        }
+    }
+
+    /// The row with its creep time replaced by this reading's: a run counts as flowing when
+    /// it has the time and its strain passed 100 %.
+    fn apply(self, row: SweepRow) -> Result<SweepRow, BoxError> {
+        let t = match self {
+            Reading::Lines => return Ok(row),
+            Reading::RiseHalf => row.t_rise_half,
+            Reading::Rise90 => row.t_rise_90,
+        };
+        let flows = row.final_strain.is_some_and(|g| g >= 1.0);
+        let (state, delta) = match t {
+            Some(t) if flows && t > 0.0 => (State::Flowing, Some(t)),
+            _ if row.state == State::Flowing => (State::NoCreep, None),
+            _ => (row.state, None),
+        };
+        let params = RunParams {
+            h0: row.h0,
+            kappa: row.kappa,
+            tau: row.tau,
+            beta: row.beta,
+            seed: row.seed,
+        };
+        let mut out = SweepRow::new(&row.run, params, state, delta, None, row.t_sep_eq5)?;
+        out.final_strain = row.final_strain;
+        out.t_open_half_2h0 = row.t_open_half_2h0;
+        out.t_open_half_10h0 = row.t_open_half_10h0;
+        out.t_open_half_cutoff = row.t_open_half_cutoff;
+        out.t_rise_half = row.t_rise_half;
+        out.t_rise_90 = row.t_rise_90;
+        out.dilation = row.dilation;
+        out.gamma_dilation_90 = row.gamma_dilation_90;
+        Ok(out)
+    }
 }
 
 impl Args {
@@ -128,33 +192,21 @@ pub fn run(args: &Args) -> CmdResult {
         return Err(format!("--h-sep must be a positive length in d, got {}", args.h_sep).into());
     }
     if let Some(path) = &args.series {
-        let beta = args.beta.unwrap_or(1.0);
-        let series = Series::from_path(path)?;
-        let analysis = analyze(&series, &with_beta(&args.fit_options(), beta))?;
-        let mut written = Vec::new();
-        if let Some(out) = &args.out {
-            analysis.write_json(out)?;
-            written.push(out.clone());
-        }
-        if args.plot {
-            let dir = args
-                .out
-                .as_deref()
-                .unwrap_or(path)
-                .parent()
-                .unwrap_or(Path::new(""));
-            let png = dir.join(GAMMA_PNG);
-            gamma_figure(&series, &analysis, &png, &PlotOptions::default())?;
-            written.push(png);
-        }
-        return Ok(report(&series, &analysis, None, args.h_sep, &written));
+        return analyze_series(path, args);
     }
     if args.runs.is_empty() {
         return Err("give a run folder, --series FILE, or --sweep RUN_DIR...".into());
     }
     if args.sweep {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
-        return sweep(&args.runs, &out, args.plot, args.h_sep, &args.fit_options());
+        return sweep(
+            &args.runs,
+            &out,
+            args.plot,
+            args.h_sep,
+            &args.fit_options(),
+            args.reading,
+        );
     }
     if args.runs.len() > 1 {
         return Err(format!(
@@ -163,7 +215,19 @@ pub fn run(args: &Args) -> CmdResult {
         )
         .into());
     }
-    let dir = &args.runs[0];
+    let mut dir = args.runs[0].as_path();
+    if dir.is_file() {
+        // The series.csv of a run folder stands for the folder; any other file is a series.
+        match dir.parent() {
+            Some(parent)
+                if dir.file_name().is_some_and(|n| n == files::SERIES)
+                    && parent.join(files::RUN).is_file() =>
+            {
+                dir = parent;
+            }
+            _ => return analyze_series(dir, args),
+        }
+    }
     let out = args.out.clone().unwrap_or_else(|| dir.join(ANALYSIS));
     let done = analyze_run(
         dir,
@@ -180,6 +244,110 @@ pub fn run(args: &Args) -> CmdResult {
         args.h_sep,
         &done.written,
     ))
+}
+
+/// `softdyn analyze --series FILE` (and a file given in place of a run folder).
+fn analyze_series(path: &Path, args: &Args) -> CmdResult {
+    let beta = args.beta.unwrap_or(1.0);
+    let series = read_series(path)?;
+    let analysis = fit(&series, &with_beta(&args.fit_options(), beta))?;
+    let mut written = Vec::new();
+    if let Some(out) = &args.out {
+        analysis.write_json(out)?;
+        written.push(out.clone());
+    }
+    if args.plot {
+        let dir = args
+            .out
+            .as_deref()
+            .unwrap_or(path)
+            .parent()
+            .unwrap_or(Path::new(""));
+        let png = dir.join(GAMMA_PNG);
+        gamma_figure(&series, &analysis, &png, &PlotOptions::default())?;
+        written.push(png);
+    }
+    Ok(report(&series, &analysis, None, args.h_sep, &written))
+}
+
+/// Reads a series file; a file without a header line (its first line all numbers) is told so.
+pub fn read_series(path: &Path) -> Result<Series, BoxError> {
+    Series::from_path(path).map_err(|e| match &e {
+        AnalysisError::DuplicateColumn { .. } | AnalysisError::MissingColumn { .. } => {
+            let first = std::fs::read_to_string(path)
+                .ok()
+                .and_then(|t| t.lines().next().map(str::to_owned))
+                .unwrap_or_default();
+            let numbers = !first.trim().is_empty()
+                && first.split(',').all(|f| f.trim().parse::<f64>().is_ok());
+            if numbers {
+                format!(
+                    "{}:1: the file has no header line (its first line, `{}`, is numbers): a \
+                     series starts with a line naming its columns, at least t and gamma \
+                     (`t,gamma,...`)",
+                    path.display(),
+                    first.trim()
+                )
+                .into()
+            } else {
+                BoxError::from(e)
+            }
+        }
+        _ => BoxError::from(e),
+    })
+}
+
+/// The series of an unfinished run, without the partial last line that a run being written
+/// (or killed while writing) may have.
+fn read_live_series(path: &Path) -> Result<Series, BoxError> {
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+    let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if end == bytes.len() {
+        return read_series(path);
+    }
+    Ok(Series::from_bytes(
+        &path.display().to_string(),
+        &bytes[..end],
+    )?)
+}
+
+/// [`analyze`], with the series' file named in the errors that lack it.
+pub fn fit(series: &Series, options: &DeltaOptions) -> Result<Analysis, BoxError> {
+    analyze(series, options).map_err(|e| match e {
+        AnalysisError::TooShort { .. } => format!("{}: {e}", series.source).into(),
+        other => other.into(),
+    })
+}
+
+/// Why the run of `record` in `dir` is unfinished (`None`: it has finished): failed, still
+/// running (its lock is held by a live process), or stopped without a stop reason (killed,
+/// interrupted). `t_end` is where its series ends.
+pub fn unfinished(record: &RunRecord, dir: &Path, t_end: f64) -> Option<String> {
+    if let Some(f) = &record.failure {
+        return Some(format!(
+            "the run failed at t = {} t_St (step {}): {}",
+            num(f.time),
+            f.step,
+            f.message
+        ));
+    }
+    if record.stop_reason.is_some() {
+        return None;
+    }
+    let so_far = format!(
+        "its series ends at t = {} of t_max = {} t_St",
+        num(t_end),
+        num(record.protocol.t_max)
+    );
+    Some(match crate::lock::live_holder(dir) {
+        Some(h) => format!("the run is still running ({}); {so_far}", h.describe()),
+        None => format!(
+            "the run has not finished (no stop reason in run.json: killed or interrupted; \
+             `softdyn shear --resume {}` continues it); {so_far}",
+            dir.display()
+        ),
+    })
 }
 
 /// A run folder's analysis and what was written.
@@ -216,12 +384,28 @@ pub fn analyze_run(
         }
     };
     let beta = beta.unwrap_or_else(|| record.as_ref().map_or(1.0, |r| r.protocol.beta));
-    let series = Series::from_path(&dir.join(files::SERIES))?;
-    let mut analysis = analyze(&series, &with_beta(base, beta))?;
+    // The series of a run that is still running (or was killed) may end in a partial line.
+    let live = record
+        .as_ref()
+        .is_some_and(|r| r.stop_reason.is_none() && r.failure.is_none());
+    let series = if live {
+        read_live_series(&dir.join(files::SERIES))?
+    } else {
+        read_series(&dir.join(files::SERIES))?
+    };
+    let mut analysis = fit(&series, &with_beta(base, beta))?;
     if let Some(r) = &record {
         let m = &r.scene.material;
         if let Ok(t_sep) = t_sep_eq5(m.h0, m.kappa, h_sep) {
             analysis.set_t_sep(t_sep, h_sep);
+        }
+        let t_end = series.t.last().copied().unwrap_or(0.0);
+        analysis.unfinished = unfinished(r, dir, t_end);
+        if let Some(why) = &analysis.unfinished {
+            warn(&format!(
+                "{}: {why}; analysed as it is, the verdict is of the series so far",
+                dir.display()
+            ));
         }
     }
     analysis.write_json(out)?;
@@ -294,6 +478,12 @@ pub fn report(
             " (one line fits as well as two: no creep phase to measure, no Delta)".to_owned()
         }
     };
+    if let Some(why) = &a.unfinished {
+        let _ = writeln!(
+            s,
+            "unfinished   {why}: the verdict below is of the series so far"
+        );
+    }
     let _ = writeln!(s, "state        {}{state_note}", a.state);
     if let Some(d) = a.delta {
         let q = a.quality.map_or("-", |q| match q {
@@ -446,16 +636,21 @@ fn sweep_run(
         }
         (a, None)
     } else {
-        let series = Series::from_path(&series_path)?;
+        let series = read_series(&series_path)?;
         // An analysis is reused only when it is of the series as it is now, with these options.
         let options = with_beta(base, record.protocol.beta);
-        let cached = Analysis::read_json(&path)
-            .ok()
-            .filter(|a| a.window.rows_total == series.len() && a.options == options);
+        let why = unfinished(&record, dir, series.t.last().copied().unwrap_or(0.0));
+        let cached = Analysis::read_json(&path).ok().filter(|a| {
+            a.version == ANALYSIS_SCHEMA_VERSION
+                && a.window.rows_total == series.len()
+                && a.options == options
+                && a.unfinished == why
+        });
         let analysis = match cached {
             Some(a) => a,
             None => {
-                let a = analyze(&series, &options)?;
+                let mut a = fit(&series, &options)?;
+                a.unfinished = why;
                 a.write_json(&path)?;
                 a
             }
@@ -471,7 +666,9 @@ fn sweep_run(
         seed: record.scene.system.seed,
     };
     let t_sep = t_sep_eq5(m.h0, m.kappa, h_sep)?;
-    if record.stop_reason.is_none() {
+    if let Some(why) = &analysis.unfinished {
+        warn(&format!("{}: {why}; analysed as it is", dir.display()));
+    } else if record.stop_reason.is_none() {
         warn(&format!(
             "{}: the run has not finished (no stop reason in run.json); analysed as it is",
             dir.display()
@@ -575,14 +772,34 @@ fn seed_statistics(rows: &[SweepRow]) -> String {
 }
 
 /// `softdyn analyze --sweep`.
-fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptions) -> CmdResult {
+fn sweep(
+    dirs: &[PathBuf],
+    out: &Path,
+    plot: bool,
+    h_sep: f64,
+    base: &DeltaOptions,
+    reading: Reading,
+) -> CmdResult {
     std::fs::create_dir_all(out)
         .map_err(|e| format!("cannot create the folder '{}': {e}", out.display()))?;
     let mut rows = Vec::new();
     let mut curves = Vec::new();
     let mut skipped = 0usize;
+    let mut seen: Vec<PathBuf> = Vec::new();
     for dir in dirs {
-        match sweep_run(dir, h_sep, base) {
+        // One folder named twice (runs/a and runs/a/, or through a link) is counted once.
+        let key = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+        if seen.contains(&key) {
+            warn(&format!(
+                "{} is given more than once: counted once",
+                dir.display()
+            ));
+            continue;
+        }
+        seen.push(key);
+        match sweep_run(dir, h_sep, base)
+            .and_then(|(row, series)| Ok((reading.apply(row)?, series)))
+        {
             Ok((row, series)) => {
                 rows.push(row);
                 curves.push(series);
@@ -600,6 +817,13 @@ fn sweep(dirs: &[PathBuf], out: &Path, plot: bool, h_sep: f64, base: &DeltaOptio
     write_sweep_csv(&csv, &rows)?;
     let mut written = vec![csv];
     let mut s = String::new();
+    if reading != Reading::Lines {
+        let _ = writeln!(
+            s,
+            "reading: {} in the Delta column and the fit",
+            reading.label()
+        );
+    }
     let _ = writeln!(
         s,
         "{:<32} {:>9} {:>9} {:>6} {:>5} {:>6} {:>9} {:>10} {:>9} {:>9}",

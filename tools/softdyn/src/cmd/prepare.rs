@@ -1,13 +1,14 @@
 //! `softdyn prepare`: a dense static packing under the normal stress P, written to a state file.
 
 use super::CmdResult;
-use crate::output::{BoxError, num};
+use crate::output::{BoxError, check_writable, num, short};
 use crate::progress;
 use crate::scene_args::{
     NumericsFlags, PhysicsFlags, SceneFile, overrides, print_prepare_warnings, refuse_unpreparable,
 };
+use softdyn_experiment::ExperimentError;
 use softdyn_packing::{PackingSummary, Prepared, Progress, Stage, prepare};
-use softdyn_scene::{Scene, StateKind};
+use softdyn_scene::{ContactScheme, Scene, StateKind};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -58,15 +59,15 @@ pub fn run(args: &Args) -> CmdResult {
     Ok(summary_text(&scene, &prepared, wall, &args.out))
 }
 
-/// Creates the folder of `out`, prepares the packing of `scene` with a progress line, writes it
-/// to `out` atomically; returns it with the wall time in seconds.
+/// Checks that `out` can be written (before any work), prepares the packing of `scene` with a
+/// progress line, writes it to `out` atomically; returns it with the wall time in seconds.
 pub fn prepare_and_write(scene: &Scene, out: &Path) -> Result<(Prepared, f64), BoxError> {
-    create_parent(out)?;
+    check_writable(out, true)?;
     let bar = progress::spinner("prepare");
     let start = Instant::now();
     let result = prepare(scene, &mut |p: &Progress| bar.set_message(progress_text(p)));
     bar.finish_and_clear();
-    let prepared = result?;
+    let prepared = result.map_err(|e| prepare_failure(scene, e))?;
     let wall = start.elapsed().as_secs_f64();
     prepared
         .simulation
@@ -75,20 +76,24 @@ pub fn prepare_and_write(scene: &Scene, out: &Path) -> Result<(Prepared, f64), B
     Ok((prepared, wall))
 }
 
-/// Creates the folder that will hold `path`, so a bad path fails before the computation.
-pub fn create_parent(path: &Path) -> Result<(), BoxError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create the folder '{}': {e}", dir.display()))?;
+/// The error of a failed preparation; a failed step with its cause and remedy, and that
+/// nothing was written.
+fn prepare_failure(scene: &Scene, e: ExperimentError) -> BoxError {
+    match e {
+        ExperimentError::Step(e) => {
+            // Compaction is always implicit; relaxation uses the scene's scheme.
+            let implicit =
+                (scene.numerics.contact_scheme == ContactScheme::Implicit).then_some(true);
+            format!(
+                "preparation failed: {}\n  {}\n  Nothing was written: a preparation keeps no \
+                 intermediate state; prepare again with the change.",
+                e.description(),
+                e.remedy(implicit)
+            )
+            .into()
+        }
+        other => other.into(),
     }
-    if path.is_dir() {
-        return Err(format!(
-            "--out '{}' is a folder, expected a file name",
-            path.display()
-        )
-        .into());
-    }
-    Ok(())
 }
 
 fn progress_text(p: &Progress) -> String {
@@ -110,7 +115,12 @@ pub fn summary_text(scene: &Scene, prepared: &Prepared, wall: f64, out: &Path) -
     let _ = writeln!(
         t,
         "packing of N = {} particles under P = 1 (h0 = {}, kappa = {}, alpha = {}, ti = {}, seed = {})",
-        s.n, m.h0, m.kappa, m.alpha, m.ti, scene.system.seed
+        s.n,
+        short(m.h0),
+        short(m.kappa),
+        short(m.alpha),
+        short(m.ti),
+        scene.system.seed
     );
     let _ = writeln!(t, "  packing fraction      {:.4}", s.packing_fraction);
     let _ = writeln!(
@@ -132,8 +142,8 @@ pub fn summary_text(scene: &Scene, prepared: &Prepared, wall: f64, out: &Path) -
     let _ = writeln!(t, "  mean gap / h0         {gap} (load-bearing pairs)");
     let _ = writeln!(
         t,
-        "  residual stress       (p_yy - P)/P = {:.3e}, sigma_xy/P = {:.3e} (threshold {:.1e})",
-        s.residual_stress, s.shear_stress, scene.prepare.max_stress_error
+        "  residual stress       (p_yy - P)/P = {:.3e} (threshold {:.1e}); sigma_xy/P = {:.3e} (no threshold: the random packing's residual shear stress)",
+        s.residual_stress, scene.prepare.max_stress_error, s.shear_stress
     );
     let _ = writeln!(
         t,
@@ -152,7 +162,7 @@ pub fn summary_text(scene: &Scene, prepared: &Prepared, wall: f64, out: &Path) -
         t,
         "  numerics              preset {}, dt = {} t_M = {} t_St",
         scene.numerics.preset.name(),
-        scene.numerics.dt_over_tm,
+        short(scene.numerics.dt_over_tm),
         num(scene.dt())
     );
     let _ = writeln!(t, "  wall time             {wall:.1} s");

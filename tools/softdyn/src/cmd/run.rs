@@ -4,13 +4,14 @@ use super::CmdResult;
 use super::analyze::{ANALYSIS, GAMMA_PNG, analyze_run};
 use super::prepare::{prepare_and_write, summary_text};
 use super::shear;
-use crate::output::{BoxError, num, print_stdout};
+use crate::lock::RunLock;
+use crate::output::{BoxError, check_writable, num, print_stdout, short};
+use crate::replace;
 use crate::scene_args::{
     NumericsFlags, PhysicsFlags, ProtocolFlags, SceneFile, overrides, print_prepare_warnings,
     refuse_unpreparable,
 };
 use softdyn_analysis::{DEFAULT_H_SEP, DeltaOptions};
-use softdyn_experiment::shear::files;
 use softdyn_scene::{Scene, Snapshot};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -31,9 +32,12 @@ use std::time::Instant;
 /// printed first. Flags override single keys of the scene. t_sep of Eq. (5) is quoted for
 /// h_sep = d (the paper: "of the order of d").
 ///
-/// A folder that already holds a run is refused unless --force, which deletes the earlier
-/// run's files (OUT/run/: series.csv, checkpoint.json, final.json, run.json, analysis.json,
-/// gamma.png, vtk/). Units: lengths in d, stresses in P, times in t_St = 3 pi eta / P.
+/// A folder that already holds a run (OUT/packing.json, or files in OUT/run/) is refused
+/// unless --force, which replaces it, but only once the new run has something to show: the new
+/// packing and shear run are written aside (OUT/.replacement/) and swapped in when the shear
+/// has finished, so a new run that fails or is killed leaves the earlier one whole. One
+/// process at a time works in a folder (a second is refused with the one that holds it).
+/// Units: lengths in d, stresses in P, times in t_St = 3 pi eta / P.
 ///
 /// Example: softdyn run --out softdyn-out/
 #[derive(Debug, clap::Args)]
@@ -44,7 +48,8 @@ pub struct Args {
     /// Output folder (created).
     #[arg(long, value_name = "DIR", default_value = "softdyn-out")]
     pub out: PathBuf,
-    /// Replace an earlier run in the output folder.
+    /// Replace an earlier run in the output folder (kept whole until the new run has
+    /// finished its shear).
     #[arg(long)]
     pub force: bool,
     #[command(flatten)]
@@ -55,15 +60,8 @@ pub struct Args {
     pub protocol: ProtocolFlags,
 }
 
-/// The files of an earlier run that `--force` removes.
-const RUN_FILES: [&str; 6] = [
-    files::SERIES,
-    files::CHECKPOINT,
-    files::FINAL,
-    files::RUN,
-    ANALYSIS,
-    GAMMA_PNG,
-];
+/// The packing of a `run` folder.
+const PACKING: &str = "packing.json";
 
 /// Runs `softdyn run`.
 pub fn run(args: &Args) -> CmdResult {
@@ -75,36 +73,79 @@ pub fn run(args: &Args) -> CmdResult {
         Some(&args.protocol),
     );
     let scene = o.apply(&base)?;
-    let packing = args.out.join("packing.json");
+    let packing = args.out.join(PACKING);
     let run_dir = args.out.join("run");
-    // Refuse a scene that cannot be prepared before touching an earlier run.
+    // Refuse what cannot work before touching anything: a scene that cannot be prepared, an
+    // output folder that cannot be written, a folder in use or holding a run.
     refuse_unpreparable(&scene)?;
-    clear_earlier_run(&run_dir, args.force)?;
+    check_writable(&packing, true)?;
+    let _lock = RunLock::acquire(&run_dir)?;
+    replace::check_no_interrupted_swap(&args.out)?;
+    replace::check_no_interrupted_swap(&run_dir)?;
+    let mut earlier: Vec<String> = shear::earlier_run(&run_dir)
+        .iter()
+        .map(|f| format!("run/{f}"))
+        .collect();
+    if packing.exists() {
+        earlier.insert(0, PACKING.to_owned());
+    }
+    if !earlier.is_empty() && !args.force {
+        return Err(format!(
+            "'{}' already holds a run ({}): add --force to replace it (the earlier run is kept \
+             until the new one has finished), or choose another --out",
+            args.out.display(),
+            earlier.join(", ")
+        )
+        .into());
+    }
+    // With an earlier run, the new one is written aside and swapped in at the end.
+    let staging = if earlier.is_empty() {
+        None
+    } else {
+        Some(replace::stage(&args.out)?)
+    };
+    let (new_packing, new_run) = match &staging {
+        Some(st) => (st.join(PACKING), st.join("run")),
+        None => (packing.clone(), run_dir.clone()),
+    };
     print_prepare_warnings(&scene);
     let m = &scene.material;
     print_stdout(&format!(
         "softdyn run: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, dt = {} t_St ({} t_M, preset {}), into {}\n\n[1/3] prepare\n",
         scene.system.n,
-        m.h0,
-        m.kappa,
-        scene.protocol.tau,
-        scene.protocol.beta,
+        short(m.h0),
+        short(m.kappa),
+        short(scene.protocol.tau),
+        short(scene.protocol.beta),
         num(scene.dt()),
-        scene.numerics.dt_over_tm,
+        short(scene.numerics.dt_over_tm),
         scene.numerics.preset.name(),
         args.out.display()
     ))?;
 
-    let (prepared, prepare_wall) = prepare_and_write(&scene, &packing)?;
-    print_stdout(&summary_text(&scene, &prepared, prepare_wall, &packing))?;
+    let (prepared, prepare_wall) = prepare_and_write(&scene, &new_packing)
+        .map_err(|e| kept_note(e, staging.as_deref(), &args.out))?;
+    print_stdout(&summary_text(&scene, &prepared, prepare_wall, &new_packing))?;
 
     print_stdout("\n[2/3] shear\n")?;
     let t_shear = Instant::now();
-    let snap = Snapshot::read(&packing)?;
-    let mut run = shear::start(&packing, &snap, &scene, None, &run_dir)?;
-    let (reason, _) = shear::drive(&mut run, None)?;
+    let snap = Snapshot::read(&new_packing)?;
+    let label = packing.display().to_string();
+    let mut run = shear::start(&label, &snap, &scene, None, &new_run)?;
+    let rerun = format!("softdyn run --out {} --force", args.out.display());
+    let (reason, _) = shear::drive(&mut run, None, &run_dir, staging.is_some(), Some(&rerun))?;
     let shear_wall = t_shear.elapsed().as_secs_f64();
-    print_stdout(&shear::report(&run_dir, reason, shear_wall)?)?;
+    if let Some(st) = &staging {
+        // The new run has finished: it replaces the earlier one.
+        replace::swap_in(&run_dir, &new_run, &shear::RUN_ENTRIES)?;
+        replace::swap_in(&args.out, st, &[PACKING])?;
+        print_stdout(&format!(
+            "replaced the earlier run in {} ({}) with this one (--force)\n",
+            args.out.display(),
+            earlier.join(", ")
+        ))?;
+    }
+    print_stdout(&shear::report(&run_dir, &run_dir, reason, shear_wall)?)?;
 
     print_stdout("\n[3/3] analyze\n")?;
     let t_analyze = Instant::now();
@@ -135,8 +176,8 @@ pub fn run(args: &Args) -> CmdResult {
         s,
         "\nresult: {result}; N = {}, h0 = {}, tau = {} P, dt = {} t_St",
         scene.system.n,
-        m.h0,
-        scene.protocol.tau,
+        short(m.h0),
+        short(scene.protocol.tau),
         num(scene.dt())
     );
     let _ = writeln!(s, "plot: {}", run_dir.join(GAMMA_PNG).display());
@@ -148,32 +189,16 @@ pub fn run(args: &Args) -> CmdResult {
     Ok(s)
 }
 
-/// Refuses a run folder that holds a run, or with `force` deletes that run's files.
-fn clear_earlier_run(dir: &Path, force: bool) -> Result<(), BoxError> {
-    let present: Vec<&str> = RUN_FILES
-        .iter()
-        .copied()
-        .filter(|f| dir.join(f).exists())
-        .collect();
-    if present.is_empty() {
-        return Ok(());
-    }
-    if !force {
-        return Err(format!(
-            "'{}' already holds a run ({}): add --force to replace it, or choose another --out",
-            dir.display(),
-            present.join(", ")
+/// `e` with a note that the earlier run in `out` is untouched when the failed new run was a
+/// replacement written aside in `staging`.
+fn kept_note(e: BoxError, staging: Option<&Path>, out: &Path) -> BoxError {
+    match staging {
+        Some(st) => format!(
+            "{e}\n  The earlier run in '{}' is untouched (the new run was written aside, in '{}').",
+            out.display(),
+            st.display()
         )
-        .into());
+        .into(),
+        None => e,
     }
-    for f in present {
-        let p = dir.join(f);
-        std::fs::remove_file(&p).map_err(|e| format!("cannot remove '{}': {e}", p.display()))?;
-    }
-    let vtk = dir.join("vtk");
-    if vtk.is_dir() {
-        std::fs::remove_dir_all(&vtk)
-            .map_err(|e| format!("cannot remove '{}': {e}", vtk.display()))?;
-    }
-    Ok(())
 }

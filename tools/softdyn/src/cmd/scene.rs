@@ -1,7 +1,7 @@
 //! `softdyn scene`: print the default or the demo scene, or check a scene file.
 
 use super::CmdResult;
-use crate::output::num;
+use crate::output::{num, short};
 use softdyn_scene::{Scene, default_scene_toml};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -69,7 +69,12 @@ fn check_report(file: &str, scene: &Scene) -> String {
     let _ = writeln!(
         s,
         "  h0 = {}, kappa = {}, alpha = {}, ti = {}, sliding = {}, rotation = {}",
-        m.h0, m.kappa, m.alpha, m.ti, scene.modes.sliding, scene.modes.rotation
+        short(m.h0),
+        short(m.kappa),
+        short(m.alpha),
+        short(m.ti),
+        scene.modes.sliding,
+        scene.modes.rotation
     );
     let _ = writeln!(
         s,
@@ -77,15 +82,19 @@ fn check_report(file: &str, scene: &Scene) -> String {
         n.preset.name(),
         format!("{:?}", n.particle_scheme).to_lowercase(),
         format!("{:?}", n.contact_scheme).to_lowercase(),
-        n.dt_over_tm,
+        short(n.dt_over_tm),
         num(scene.dt()),
-        n.cutoff,
-        n.skin
+        short(n.cutoff),
+        short(n.skin)
     );
     let _ = writeln!(
         s,
         "  protocol: tau = {} P, beta = {} t_St, t_max = {} t_St, sample every {} t_St, stop at strain {}",
-        p.tau, p.beta, p.t_max, p.sample_every, p.stop_strain
+        short(p.tau),
+        short(p.beta),
+        short(p.t_max),
+        short(p.sample_every),
+        short(p.stop_strain)
     );
     let mut warnings = scene.warnings();
     warnings.extend(scene.prepare_warnings());

@@ -1,13 +1,17 @@
 //! `softdyn shear`: the creep test on a packing, in a run folder that can be resumed.
 
 use super::CmdResult;
-use crate::output::{BoxError, num};
+use crate::lock::RunLock;
+use crate::output::{BoxError, num, short};
 use crate::progress;
+use crate::replace;
 use crate::scene_args::{NumericsFlags, ProtocolFlags, overrides, print_warnings};
+use softdyn_experiment::ExperimentError;
 use softdyn_experiment::shear::{
-    RunRecord, ShearProgress, ShearProtocol, ShearRun, StopReason, files,
+    RunFailure, RunRecord, ShearProgress, ShearProtocol, ShearRun, StopReason, files,
 };
-use softdyn_scene::{Scene, Snapshot};
+use softdyn_experiment::vtk;
+use softdyn_scene::{ContactScheme, Scene, Snapshot};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -31,8 +35,12 @@ use std::time::Instant;
 ///                    h / h0 of S0 within the cut-off), coordination (2 load-bearing pairs / N)
 ///   checkpoint.json  the full state every --checkpoint-every simulated t_St (atomic)
 ///   final.json       the state at the end (same format as a packing: it can be sheared again)
-///   run.json         scene, protocol, softdyn version, wall time, steps, stop reason
-///   vtk/             with --vtk-every: particles with radius, velocity, spin, for ParaView
+///   run.json         scene, protocol, softdyn version, wall time, steps, stop reason (or
+///                    the failure of a step, with its cause and remedy)
+///   vtk/             with --vtk-every: ParaView files, one state_NNNNNN.vtu per snapshot
+///                    (XML VTK, binary appended data: one vertex per particle with radius,
+///                    velocity, spin, force), cell_NNNNNN.vtu (the cell box) and
+///                    particles.pvd and cell.pvd, the time series with the simulated times
 ///
 /// The run stops at --t-max, when the strain reaches --stop-strain, or when the material has
 /// arrested (after the ramp, t > 5 beta, the mean strain rate over protocol.arrest_window is
@@ -43,6 +51,11 @@ use std::time::Instant;
 /// uninterrupted run. A progress bar on stderr (terminals only) shows simulated time, strain,
 /// steps/s and ETA.
 ///
+/// A folder is worked on by one process at a time: a second `shear` (or `--resume`) into it is
+/// refused with the process that holds it (a lock left by a killed process is taken over).
+/// --force replaces a run already in --out, but only once the new run has finished: until then
+/// it is written aside (into OUT/.replacement/), and the earlier run stays whole.
+///
 /// Example: softdyn shear --packing packing.json --tau 0.5 --out runs/h0-2e-3_tau-0.5/
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -50,9 +63,13 @@ pub struct Args {
     /// The packing (state file) to shear.
     #[arg(long, value_name = "FILE", required_unless_present = "resume")]
     pub packing: Option<PathBuf>,
-    /// The run folder (created; one that already holds a run is refused).
+    /// The run folder (created; one that already holds a run is refused unless --force).
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
+    /// Replace the run already in --out (finished, failed or killed); the earlier run is kept
+    /// whole until the new one has finished.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
     /// Continue the killed run in this folder from its last checkpoint, with its own scene
     /// and protocol (no other flag may be given).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["packing", "out"])]
@@ -61,7 +78,8 @@ pub struct Args {
     pub protocol: ProtocolFlags,
     #[command(flatten)]
     pub numerics: NumericsFlags,
-    /// Write a VTK snapshot (vtk/state_NNNNNN.vtk) every this many t_St.
+    /// Write a ParaView snapshot (vtk/state_NNNNNN.vtu, listed with its time in
+    /// vtk/particles.pvd) every this many t_St.
     #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
     pub vtk_every: Option<f64>,
     /// Stop after this many steps of this session without finishing the run, as if killed
@@ -72,32 +90,106 @@ pub struct Args {
 
 /// Runs `softdyn shear`.
 pub fn run(args: &Args) -> CmdResult {
-    let mut run = match &args.resume {
-        Some(dir) => {
-            let o = overrides(None, Some(&args.numerics), Some(&args.protocol));
-            if !o.is_empty() || args.vtk_every.is_some() {
-                return Err(format!(
-                    "--resume continues the run with the scene and protocol of its run.json; \
-                     it cannot be combined with {}",
-                    flags_given(&o, args.vtk_every.is_some())
-                )
-                .into());
-            }
+    if let Some(dir) = &args.resume {
+        let o = overrides(None, Some(&args.numerics), Some(&args.protocol));
+        if !o.is_empty() || args.vtk_every.is_some() {
+            return Err(format!(
+                "--resume continues the run with the scene and protocol of its run.json; \
+                 it cannot be combined with {}",
+                flags_given(&o, args.vtk_every.is_some())
+            )
+            .into());
+        }
+        if !dir.is_dir() {
+            return Err(format!("--resume '{}': no such folder", dir.display()).into());
+        }
+        let _lock = RunLock::acquire(dir)?;
+        replace::check_no_interrupted_swap(dir)?;
+        // A killed `--force` replacement is continued in its staging folder, and swapped in
+        // at its end.
+        let staging = dir.join(replace::STAGING);
+        let staged = staging.join(files::RUN).is_file();
+        let mut run = if staged {
+            crate::output::warn(&format!(
+                "resuming the replacement run that `shear --force` started in '{}' (the earlier \
+                 run in '{}' is replaced once it has finished)",
+                staging.display(),
+                dir.display()
+            ));
+            resume_at(&staging, dir)?
+        } else {
             resume(dir)?
-        }
-        None => {
-            let (Some(packing), Some(out)) = (&args.packing, &args.out) else {
-                return Err("give --packing FILE and --out DIR, or --resume DIR".into());
-            };
-            let snap = Snapshot::read(packing)?;
-            let o = overrides(None, Some(&args.numerics), Some(&args.protocol));
-            let scene = o.apply(&snap.scene)?;
-            print_warnings(&scene);
-            start(packing, &snap, &scene, args.vtk_every, out)?
-        }
+        };
+        let (reason, wall) = drive(&mut run, args.max_steps, dir, staged, None)?;
+        return finish(&run, dir, staged, reason, wall);
+    }
+    let (Some(packing), Some(out)) = (&args.packing, &args.out) else {
+        return Err("give --packing FILE and --out DIR, or --resume DIR".into());
     };
-    let (reason, wall) = drive(&mut run, args.max_steps)?;
-    report(run.dir(), reason, wall)
+    let snap = Snapshot::read(packing)?;
+    let o = overrides(None, Some(&args.numerics), Some(&args.protocol));
+    let scene = o.apply(&snap.scene)?;
+    check_vtk_every(args.vtk_every)?;
+    print_warnings(&scene);
+    let _lock = RunLock::acquire(out)?;
+    replace::check_no_interrupted_swap(out)?;
+    let earlier = earlier_run(out);
+    let target = if earlier.is_empty() {
+        out.clone()
+    } else if args.force {
+        replace::stage(out)?
+    } else {
+        return Err(format!(
+            "'{}' already holds a run ({}): continue it with `softdyn shear --resume {}`, replace \
+             it with --force (the earlier run is kept until the new one has finished), or choose \
+             another --out",
+            out.display(),
+            earlier.join(", "),
+            out.display()
+        )
+        .into());
+    };
+    let staged = target != *out;
+    let label = packing.display().to_string();
+    let mut run = start(&label, &snap, &scene, args.vtk_every, &target)?;
+    let (reason, wall) = drive(&mut run, args.max_steps, out, staged, None)?;
+    finish(&run, out, staged, reason, wall)
+}
+
+/// Everything a shear run writes in its folder: what a replacement swaps.
+pub const RUN_ENTRIES: [&str; 7] = [
+    files::SERIES,
+    files::CHECKPOINT,
+    files::FINAL,
+    files::RUN,
+    super::analyze::ANALYSIS,
+    super::analyze::GAMMA_PNG,
+    vtk::DIR,
+];
+
+/// The entries of a run that `dir` holds already (empty: none).
+pub fn earlier_run(dir: &Path) -> Vec<&'static str> {
+    RUN_ENTRIES
+        .iter()
+        .copied()
+        .filter(|f| dir.join(f).exists())
+        .collect()
+}
+
+/// After the run: a finished replacement is swapped into `dir`; then the report.
+fn finish(run: &ShearRun, dir: &Path, staged: bool, reason: StopReason, wall: f64) -> CmdResult {
+    if staged && reason != StopReason::StepLimit {
+        let replaced = replace::swap_in(dir, run.dir(), &RUN_ENTRIES)?;
+        let mut s = report(dir, dir, reason, wall)?;
+        if !replaced.is_empty() {
+            s.push_str(&format!(
+                "replaced the earlier run's {} (--force)\n",
+                replaced.join(", ")
+            ));
+        }
+        return Ok(s);
+    }
+    report(run.dir(), dir, reason, wall)
 }
 
 fn flags_given(o: &softdyn_scene::Overrides, vtk: bool) -> String {
@@ -112,56 +204,134 @@ fn flags_given(o: &softdyn_scene::Overrides, vtk: bool) -> String {
     names.join(" ")
 }
 
-/// Starts a new run in `out` from the packing `snap` (read from `packing`) under `scene`.
+/// Refuses a `--vtk-every` that is not a positive number of t_St.
+fn check_vtk_every(vtk_every: Option<f64>) -> Result<(), BoxError> {
+    match vtk_every {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(format!("--vtk-every must be a positive number of t_St, got {v}").into())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Starts a new run in `out` from the packing `snap` (read from the file `packing`, as run.json
+/// records it) under `scene`.
 pub fn start(
-    packing: &Path,
+    packing: &str,
     snap: &Snapshot,
     scene: &Scene,
     vtk_every: Option<f64>,
     out: &Path,
 ) -> Result<ShearRun, BoxError> {
-    if let Some(v) = vtk_every
-        && !(v.is_finite() && v > 0.0)
-    {
-        return Err(format!("--vtk-every must be a positive number of t_St, got {v}").into());
-    }
+    check_vtk_every(vtk_every)?;
     let mut protocol = ShearProtocol::from_scene(scene);
     protocol.vtk_every = vtk_every;
-    Ok(ShearRun::start(
-        out,
-        &packing.display().to_string(),
-        snap,
-        scene,
-        protocol,
-    )?)
+    ShearRun::start(out, packing, snap, scene, protocol).map_err(|e| match e {
+        // The forces of the first state are computed at the start: a state that cannot
+        // even be evaluated (two particles at one place) fails here.
+        ExperimentError::Step(e) => {
+            let implicit = scene.numerics.contact_scheme == ContactScheme::Implicit;
+            format!(
+                "cannot start a shear run from '{packing}': {}\n  {}\n  Nothing was written.",
+                e.description(),
+                e.initial_state_remedy(Some(implicit))
+            )
+            .into()
+        }
+        other => other.into(),
+    })
 }
 
-/// Re-attaches to the run in `dir`, refusing a folder without a run and a finished run.
+/// Re-attaches to the run in `dir`, refusing a folder without a run, a finished run, a failed
+/// run (with what to change) and a run whose checkpoint is missing.
 pub fn resume(dir: &Path) -> Result<ShearRun, BoxError> {
-    if !dir.is_dir() {
-        return Err(format!("--resume '{}': no such folder", dir.display()).into());
-    }
+    resume_at(dir, dir)
+}
+
+/// [`resume`] of the run in `dir`, named `shown` in the messages (the target folder of a
+/// replacement staged inside it).
+fn resume_at(dir: &Path, shown: &Path) -> Result<ShearRun, BoxError> {
     let record = read_record(dir)?;
-    if record.stop_reason.is_none() && !dir.join(files::CHECKPOINT).exists() {
+    if let Some(f) = &record.failure {
         return Err(format!(
-            "'{}' has no checkpoint yet: the run stopped before its first one (at t = {} t_St), \
-             so there is nothing to resume; remove the folder and start the run again",
-            dir.display(),
-            num(record.protocol.checkpoint_every)
+            "'{}' holds a run that failed at t = {} t_St (step {}): {}. {} Resuming it would \
+             repeat the failure (the same state and numerics); start it again with the change: {}",
+            shown.display(),
+            num(f.time),
+            f.step,
+            f.message,
+            f.remedy,
+            restart_command(&record, f, shown, None)
         )
         .into());
     }
     if let Some(reason) = record.stop_reason {
         return Err(format!(
             "'{}' holds a finished run ({}, t = {} t_St, strain {}): nothing to resume",
-            dir.display(),
+            shown.display(),
             reason_name(reason),
             num(record.time),
             num(record.strain)
         )
         .into());
     }
+    if !dir.join(files::CHECKPOINT).exists() {
+        // A run writes its first checkpoint as soon as t reaches checkpoint_every: one that got
+        // that far had one, and it is gone.
+        let why = if record.time >= record.protocol.checkpoint_every {
+            format!(
+                "its checkpoint.json is missing, although the run reached t = {} t_St and wrote \
+                 checkpoints (every {} t_St): the file was deleted or moved",
+                num(record.time),
+                num(record.protocol.checkpoint_every)
+            )
+        } else {
+            let at = if record.time > 0.0 {
+                format!(" at t = {} t_St", num(record.time))
+            } else {
+                String::new()
+            };
+            format!(
+                "the run stopped{at}, before its first checkpoint (due at t = {} t_St)",
+                num(record.protocol.checkpoint_every)
+            )
+        };
+        return Err(format!(
+            "'{}' has no checkpoint to resume from: {why}; start the run again with `softdyn \
+             shear --packing {} --out {} --force`",
+            shown.display(),
+            record.packing,
+            shown.display()
+        )
+        .into());
+    }
     Ok(ShearRun::resume(dir)?)
+}
+
+/// The command that starts a failed run again with the change its remedy names: half the time
+/// step where a smaller one helps. `rerun` is the command without the change (default: the
+/// `softdyn shear --force` of the run in `dir`).
+fn restart_command(record: &RunRecord, f: &RunFailure, dir: &Path, rerun: Option<&str>) -> String {
+    let mut cmd = rerun.map_or_else(
+        || {
+            format!(
+                "softdyn shear --packing {} --out {} --force",
+                record.packing,
+                dir.display()
+            )
+        },
+        str::to_owned,
+    );
+    if f.smaller_dt_helps {
+        let n = &record.scene.numerics;
+        cmd.push_str(&format!(" --dt-over-tm {}", short(n.dt_over_tm / 2.0)));
+        if n.contact_scheme == ContactScheme::Explicit {
+            cmd.push_str(" (or --contact-scheme implicit)");
+        }
+    } else {
+        cmd.push_str(" (after the change above)");
+    }
+    cmd
 }
 
 /// Reads `dir/run.json`.
@@ -179,8 +349,17 @@ pub fn read_record(dir: &Path) -> Result<RunRecord, BoxError> {
 }
 
 /// Runs `run` to its end (or `max_steps` steps) with a progress bar; returns why it stopped and
-/// the wall time of this session in seconds.
-pub fn drive(run: &mut ShearRun, max_steps: Option<u64>) -> Result<(StopReason, f64), BoxError> {
+/// the wall time of this session in seconds. `dir` is the run folder as the user named it
+/// (`staged`: the run is a replacement written aside in it). A failed step is reported with
+/// its cause and remedy, where the last good state is on disk, and the command to start it
+/// again with the change (`rerun` without the change; default: `softdyn shear ... --force`).
+pub fn drive(
+    run: &mut ShearRun,
+    max_steps: Option<u64>,
+    dir: &Path,
+    staged: bool,
+    rerun: Option<&str>,
+) -> Result<(StopReason, f64), BoxError> {
     let bar = progress::fraction_bar("shear");
     let start = Instant::now();
     let every = run.protocol().t_max / 1000.0;
@@ -198,9 +377,58 @@ pub fn drive(run: &mut ShearRun, max_steps: Option<u64>) -> Result<(StopReason, 
         ));
     });
     bar.finish_and_clear();
-    let dir = run.dir().display().to_string();
-    let reason = result.map_err(|e| format!("shear run in '{dir}': {e}"))?;
+    let reason = result.map_err(|e| failure_text(run, dir, staged, rerun, &e))?;
     Ok((reason, start.elapsed().as_secs_f64()))
+}
+
+/// The error of a run that stopped on `e`: for a failed step its cause, remedy, where the last
+/// good state is, and the command that starts it again with the change.
+fn failure_text(
+    run: &ShearRun,
+    dir: &Path,
+    staged: bool,
+    rerun: Option<&str>,
+    e: &ExperimentError,
+) -> String {
+    let here = run.dir();
+    let (ExperimentError::Step(_), Some(f)) = (e, run.record().failure.as_ref()) else {
+        return format!("shear run in '{}': {e}", here.display());
+    };
+    let mut s = format!(
+        "shear run in '{}' stopped: {}\n  {}\n  ",
+        dir.display(),
+        f.message,
+        f.remedy
+    );
+    match f.checkpoint_time {
+        Some(t) => s.push_str(&format!(
+            "The last good state on disk is '{}' (t = {} t_St); ",
+            here.join(files::CHECKPOINT).display(),
+            num(t)
+        )),
+        None => s.push_str(&format!(
+            "No state of this run was written before the failure (its first checkpoint was due \
+             at t = {} t_St); ",
+            num(run.protocol().checkpoint_every)
+        )),
+    }
+    s.push_str(&format!(
+        "series.csv holds the rows up to the failure and run.json records it. Resuming would \
+         repeat it; start the run again with the change: {}",
+        restart_command(run.record(), f, dir, rerun)
+    ));
+    if rerun.is_some() {
+        s.push_str(" (with the other flags you gave)");
+    }
+    if staged {
+        s.push_str(&format!(
+            "\n  The earlier run in '{}' is untouched (this replacement was written aside, in \
+             '{}').",
+            dir.display(),
+            here.display()
+        ));
+    }
+    s
 }
 
 /// The name of a stop reason as in run.json.
@@ -213,34 +441,38 @@ pub fn reason_name(r: StopReason) -> &'static str {
     }
 }
 
-/// What `shear` prints at the end: why it stopped and where the files are.
-pub fn report(dir: &Path, reason: StopReason, session_wall: f64) -> CmdResult {
+/// What `shear` prints at the end: why it stopped and where the files are (those of the run in
+/// `dir`, shown as the folder `shown` that the user named).
+pub fn report(dir: &Path, shown: &Path, reason: StopReason, session_wall: f64) -> CmdResult {
     let r = read_record(dir)?;
     let p = &r.protocol;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "shear run {}: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, dt = {} t_St ({} t_M, preset {})",
-        dir.display(),
+        shown.display(),
         r.scene.system.n,
-        r.scene.material.h0,
-        r.scene.material.kappa,
-        p.tau,
-        p.beta,
+        short(r.scene.material.h0),
+        short(r.scene.material.kappa),
+        short(p.tau),
+        short(p.beta),
         num(r.scene.dt()),
-        r.scene.numerics.dt_over_tm,
+        short(r.scene.numerics.dt_over_tm),
         r.scene.numerics.preset.name()
     );
     let why = match reason {
-        StopReason::TimeLimit => format!("reached t_max = {} t_St", p.t_max),
-        StopReason::StrainReached => format!("strain reached stop_strain = {}", p.stop_strain),
+        StopReason::TimeLimit => format!("reached t_max = {} t_St", short(p.t_max)),
+        StopReason::StrainReached => {
+            format!("strain reached stop_strain = {}", short(p.stop_strain))
+        }
         StopReason::Arrested => format!(
             "arrested: mean strain rate below {} / t_St over the last {} t_St",
-            p.arrest_rate, p.arrest_window
+            short(p.arrest_rate),
+            short(p.arrest_window)
         ),
         StopReason::StepLimit => format!(
             "interrupted after the requested number of steps; continue with: softdyn shear --resume {}",
-            dir.display()
+            shown.display()
         ),
     };
     let _ = writeln!(s, "stopped: {} ({why})", reason_name(reason));
@@ -264,16 +496,24 @@ pub fn report(dir: &Path, reason: StopReason, session_wall: f64) -> CmdResult {
             let _ = writeln!(s, "  {name}");
         }
     }
-    let vtk = dir.join("vtk");
-    if let Ok(entries) = std::fs::read_dir(&vtk) {
+    let vtk_dir = dir.join(vtk::DIR);
+    if let Ok(entries) = std::fs::read_dir(&vtk_dir) {
         let count = entries
             .filter_map(Result::ok)
-            .filter(|e| e.path().extension().is_some_and(|x| x == "vtk"))
+            .filter(|e| {
+                e.file_name().to_string_lossy().starts_with("state_")
+                    && e.path().extension().is_some_and(|x| x == "vtu")
+            })
             .count();
-        let _ = writeln!(s, "  vtk/ ({count} snapshots)");
+        let _ = writeln!(
+            s,
+            "  {}/ ({count} snapshots; open {} in ParaView)",
+            vtk::DIR,
+            vtk_dir.join(vtk::PARTICLES_PVD).display()
+        );
     }
     if reason != StopReason::StepLimit {
-        let _ = writeln!(s, "next: softdyn analyze {} --plot", dir.display());
+        let _ = writeln!(s, "next: softdyn analyze {} --plot", shown.display());
     }
     Ok(s)
 }

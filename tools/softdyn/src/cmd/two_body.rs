@@ -1,7 +1,7 @@
 //! `softdyn two-body`: the two-particle normal experiment of the paper's Sec. V.
 
 use super::CmdResult;
-use crate::output::{sci, write_atomic};
+use crate::output::{check_writable, sci, write_atomic};
 use clap::ValueEnum;
 use serde::Serialize;
 use softdyn_contact::Scheme;
@@ -152,6 +152,10 @@ pub fn run(args: &Args) -> CmdResult {
         ..TwoBodyConfig::default()
     };
     cfg.validate()?;
+    check_duration(&cfg)?;
+    if let Some(path) = &args.out {
+        check_writable(path, false)?;
+    }
     let regime = softdyn_contact::separation::regime(cfg.h0, cfg.kappa)?;
     let h_c = hertz_crossover(cfg.kappa)?;
     let eq5 = if cfg.approach {
@@ -184,6 +188,73 @@ pub fn run(args: &Args) -> CmdResult {
         Format::Json => Ok(serde_json::to_string_pretty(&report)? + "\n"),
         Format::Table => Ok(table(&report)),
     }
+}
+
+/// Simulated steps per second of a two-body run, about (a 2-core development box, release
+/// build: 485 083 steps in 0.6 s), for the estimates of [`check_duration`].
+const STEPS_PER_SECOND: f64 = 8e5;
+
+/// The lubricated estimate of the run's duration, in t_St: in the Poiseuille regime the gap
+/// obeys `dh/dt = 2 F h` (Eq. (5) at `F = 1`), so it goes from `h_a` to `h_b` in
+/// `|ln(h_b / h_a)| / (2 F)`: from `h0` to `h_sep` when separating, from `h_start` to the static
+/// gap `h0 F^(-1/alpha)` when approaching. The Hertz regime adds the spring's relaxation; at
+/// small forces the estimate is within 15 % of the simulated time (`h0 = 2e-3`: 230 against
+/// 205 t_St at `F = 0.01`).
+fn estimated_time(cfg: &TwoBodyConfig) -> f64 {
+    let ratio = if cfg.approach {
+        cfg.h_start / (cfg.h0 * cfg.force.powf(-1.0 / cfg.alpha))
+    } else {
+        cfg.h_sep / cfg.h0
+    };
+    ratio.ln().abs() / (2.0 * cfg.force)
+}
+
+/// Refuses, before any step, a run that cannot end within `--t-max` or the step cap (a tiny
+/// force: the gap opens as slowly as `1 / force`), with the estimate and what to change; notes
+/// on stderr a run expected to take more than a minute.
+fn check_duration(cfg: &TwoBodyConfig) -> Result<(), crate::output::BoxError> {
+    let t = estimated_time(cfg);
+    let dt = cfg.dt_over_tm * cfg.kappa / (3.0 * std::f64::consts::PI);
+    let steps = t / dt;
+    let what = if cfg.approach {
+        "the gap settles"
+    } else {
+        "the spheres separate"
+    };
+    let estimate = format!(
+        "with --force {} {what} in about {} t_St (lubrication: |ln(h_end / h_start)| / (2 force)), \
+         that is {} steps of dt = {} t_St",
+        crate::output::short(cfg.force),
+        crate::output::num(t),
+        sci(steps),
+        sci(dt)
+    );
+    if t > cfg.t_max {
+        return Err(format!(
+            "{estimate}, beyond --t-max = {} t_St: the run would stop unfinished. Raise --force \
+             (the paper: 1), or --t-max if you mean it",
+            cfg.t_max
+        )
+        .into());
+    }
+    if steps > cfg.max_steps as f64 {
+        return Err(format!(
+            "{estimate}, beyond the cap of {} steps (about {} h at {} steps/s): raise --force \
+             (the paper: 1) or --dt-over-tm (with --scheme implicit, which is stable at any dt)",
+            sci(cfg.max_steps as f64),
+            crate::output::num(cfg.max_steps as f64 / STEPS_PER_SECOND / 3600.0),
+            sci(STEPS_PER_SECOND)
+        )
+        .into());
+    }
+    let seconds = steps / STEPS_PER_SECOND;
+    if seconds > 60.0 {
+        crate::output::warn(&format!(
+            "{estimate}: expect about {} min",
+            crate::output::num(seconds / 60.0)
+        ));
+    }
+    Ok(())
 }
 
 fn trajectory_csv(outcome: &TwoBodyOutcome) -> Result<Vec<u8>, crate::output::BoxError> {
