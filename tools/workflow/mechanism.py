@@ -15,6 +15,8 @@ The readings (softdyn analyze, docs/model.md "Analysis"):
   rise_half  when the smoothed strain rate has completed half of its rise from the creep to the
              flow rate (runs whose strain passed 100 %)
   rise_90    the same at 90 %
+The table also gives the post-ramp minimum of the smoothed strain rate (rate_min) and the flow
+rate (rate_flow) of the rate-rise reading, times t_sep.
 The fit: ln b = mean ln(T / t_sep) over the runs with a reading, se(b) = b s / sqrt(n). Eq. (5)
 with h_sep (default d): Poiseuille 1/2 ln(h_sep/h0) for h0 >= kappa^(2/3), Hertz
 1/4 [kappa^(4/3)/h0^2 - 1] + 1/2 ln(h_sep/kappa^(2/3)) below. Times in t_St, h0 in d, tau in P.
@@ -61,6 +63,8 @@ def load(run_dir):
         "rise_half": rise.get("t_half") if flowed else None,
         "rise_90": rise.get("t_90") if flowed else None,
         "gamma_rise_half": rise.get("gamma_half") if flowed else None,
+        "creep_rate": rise.get("rate_min") if flowed else None,
+        "flow_rate": rise.get("rate_flow") if flowed else None,
         "dilation": dil.get("relative"),
         "gamma_dilation_90": dil.get("gamma_90"),
     }
@@ -113,7 +117,11 @@ COLUMNS = [
     ("gamma_rise_half", "g_rise_half"),
     ("dilation", "dilation"),
     ("gamma_dilation_90", "g_dil_90"),
+    ("creep_rate", "rate_min_x_t_sep"),
+    ("flow_rate", "rate_flow_x_t_sep"),
 ]
+# Columns printed times t_sep (rates in units of 1/t_sep).
+TIMES_T_SEP = {"creep_rate", "flow_rate"}
 
 
 # The paper's claims, each with the test applied to one reading (T: the creep time read, one
@@ -275,7 +283,8 @@ def main():
                 str(sum(r["state"] == "flowing" for r in g)), f"{ts:.3g}"]
         rec = dict(zip(head[:8], line))
         for k, name in COLUMNS:
-            m, sd, n = mean_sd([r[k] for r in g])
+            scale = ts if k in TIMES_T_SEP else 1.0
+            m, sd, n = mean_sd([None if r[k] is None else r[k] * scale for r in g])
             digits = 2 if k.startswith("gamma") or k == "dilation" else 3
             line.append(fmt(m, sd, n, digits))
             rec[name] = "" if m is None else m
@@ -283,9 +292,11 @@ def main():
             rec[name + "_n"] = n
         print("  ".join(line))
         out.append(rec)
-    print(f"\nfit T = b t_sep (h_sep = {args.h_sep:g} d), per reading and modes:")
+    print(f"\nfit T = b t_sep (h_sep = {args.h_sep:g} d) over the Fig. 3 runs (tau 0.5, beta 1,"
+          " kappa 1e-3), per reading and modes:")
     for modes in sorted({r["modes"] for r in rows}):
-        sub = [r for r in rows if r["modes"] == modes]
+        sub = [r for r in rows if r["modes"] == modes and r["tau"] == 0.5 and r["beta"] == 1
+               and r["kappa"] == 1e-3]
         for k in ("lines", "rise_half", "rise_90", "t_open_2h0"):
             f = fit_b(sub, k, args.h_sep)
             if f is None:
