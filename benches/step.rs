@@ -11,7 +11,7 @@
 //! (`NormalModel`), in rayon pools of 1 and 2 threads. Throughput = pairs within the cut-off
 //! (pair updates per step). Also the shear run's per-step tracking of the initially
 //! load-bearing pairs beside the step it follows, and (issue 12) the step at the `fast`
-//! numerics, the default, at N = 1e3, 1e4 and 1e5 with the 2-thread / 1-thread speed-up, the
+//! numerics (`softdyn_scene::FAST`), the default, at N = 1e3, 1e4 and 1e5 with the 2-thread / 1-thread speed-up, the
 //! cost per particle-step and the memory per particle printed (`step_fast_*`; throughput in
 //! particles). Results: docs/parts/performance-integrator.md.
 
@@ -120,12 +120,29 @@ fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
     group.finish();
 }
 
-/// The `fast` preset's numerics (`softdyn_scene::FAST`: stiffness-scaled Verlet, implicit
-/// contacts, its `dt / t_M` and skin).
+/// The integrator's particle scheme for a scene's (the mapping of `softdyn_experiment`).
+fn particle_scheme(s: softdyn::scene::ParticleScheme) -> ParticleScheme {
+    match s {
+        softdyn::scene::ParticleScheme::Gear => ParticleScheme::Gear,
+        softdyn::scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
+        softdyn::scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
+    }
+}
+
+/// The integrator's contact scheme for a scene's.
+fn contact_scheme(s: softdyn::scene::ContactScheme) -> Scheme {
+    match s {
+        softdyn::scene::ContactScheme::Explicit => Scheme::Explicit,
+        softdyn::scene::ContactScheme::Implicit => Scheme::Implicit,
+    }
+}
+
+/// The `fast` preset's numerics (`softdyn_scene::FAST`: its particle and contact schemes, its
+/// `dt / t_M` and skin).
 fn fast_numerics(material: &Material) -> Numerics {
     Numerics {
-        particle_scheme: ParticleScheme::Scaled,
-        contact_scheme: Scheme::Implicit,
+        particle_scheme: particle_scheme(FAST.particle_scheme),
+        contact_scheme: contact_scheme(FAST.contact_scheme),
         dt: FAST.dt_over_tm * material.maxwell_time(),
         neighbours: NeighbourParams::new(CUTOFF, FAST.skin).unwrap(),
         verify_list: false,
@@ -260,8 +277,9 @@ fn creep_system<M: ContactModel>(
 
 /// One step of the creep experiment (issue 5): N = 1000, all modes, the cell driven at constant
 /// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics, the `fast` preset
-/// before issue 12 (Verlet, implicit contacts, `dt = 10 t_M`) and the `fast` preset now
-/// (stiffness-scaled Verlet, implicit contacts, `softdyn_scene::FAST.dt_over_tm`), 1 thread.
+/// (`softdyn_scene::FAST`), plain Verlet with implicit contacts at `dt = 10 t_M` (the `fast`
+/// preset before issue 12) and the stiffness-scaled Verlet (`scaled`, implicit contacts) at 20
+/// and 30 t_M, 1 thread. A step's cost over its `dt` gives the cost per t_St.
 fn bench_shear(c: &mut Criterion, material: Material) {
     let mut group = c.benchmark_group("shear_step_all_modes");
     group.sample_size(10);
@@ -282,9 +300,21 @@ fn bench_shear(c: &mut Criterion, material: Material) {
         ),
         (
             "fast",
+            particle_scheme(FAST.particle_scheme),
+            contact_scheme(FAST.contact_scheme),
+            FAST.dt_over_tm,
+        ),
+        (
+            "scaled_20tm",
             ParticleScheme::Scaled,
             Scheme::Implicit,
-            FAST.dt_over_tm,
+            20.0,
+        ),
+        (
+            "scaled_30tm",
+            ParticleScheme::Scaled,
+            Scheme::Implicit,
+            30.0,
         ),
     ] {
         let s = creep_system(model, material, particle_scheme, contact_scheme, dt_over_tm);

@@ -8,7 +8,9 @@
 //! variant is the reference. In place of `N`, a packing file (`*.json`, from `softdyn prepare`
 //! or a sweep) is sheared as it is, with its own scene; `H0` must then match the file's.
 //! Prints and writes one CSV row per variant: Delta, state, the largest deviation of gamma(t)
-//! from the reference, steps, wall seconds.
+//! from the reference, steps, wall seconds. With `SOFTDYN_ACCURACY_KEEP=DIR` each variant's
+//! `series.csv` is kept as `DIR/VARIANT.csv` (to re-analyse a shorter window, or to compare
+//! with a reference run in another process).
 
 use softdyn::analysis::{DeltaOptions, Series, analyze};
 use softdyn::experiment::shear::{ShearProtocol, ShearRun, files};
@@ -208,6 +210,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         eprintln!("{row}");
         rows.push(row);
+        if let Some(keep) = std::env::var_os("SOFTDYN_ACCURACY_KEEP") {
+            let keep = std::path::Path::new(&keep);
+            std::fs::create_dir_all(keep)?;
+            let _ = std::fs::copy(dir.join(files::SERIES), keep.join(format!("{v}.csv")));
+        }
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::write(out, rows.join("\n") + "\n")?;
     }

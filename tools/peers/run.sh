@@ -12,7 +12,9 @@
 # Usage: tools/peers/run.sh [OUT]   (default target/peers; a second run reuses the packings)
 # Environment: H0 (2e-3), SOFTDYN (target/release/softdyn; `cargo build --release` first),
 # SOFTDYN_TST (3, simulated t_St of the softdyn run), YADE_STEPS (3000), LAMMPS_STEPS (20000),
-# LAMMPS_DT (4e-7 s), PEERS_PAUSE (a command run before the timed stages, e.g. to quieten the
+# LAMMPS_DT (4e-8 s: at 4e-7 s LAMMPS' explicit lubrication, whose squeeze resistance at the
+# inner cut-off h0 d gives m / (6 pi eta a^2 / (h0 d)) ~ 6e-8 s, blows up in the compression:
+# "Lost atoms"), PEERS_PAUSE (a command run before the timed stages, e.g. to quieten the
 # machine), PEERS_RESUME (after them).
 #
 # Installs the Debian packages yade and lammps with apt-get when they are missing (root), but
@@ -27,7 +29,7 @@ SOFTDYN=${SOFTDYN:-$root/target/release/softdyn}
 SOFTDYN_TST=${SOFTDYN_TST:-3}
 YADE_STEPS=${YADE_STEPS:-3000}
 LAMMPS_STEPS=${LAMMPS_STEPS:-20000}
-LAMMPS_DT=${LAMMPS_DT:-4e-7}
+LAMMPS_DT=${LAMMPS_DT:-4e-8}
 
 if ! command -v yade >/dev/null || ! command -v lmp >/dev/null; then
   if [ -n "${CI:-}" ]; then
@@ -66,11 +68,16 @@ uptime > "$out/load.txt"
 rm -rf "$out/softdyn-run"
 RAYON_NUM_THREADS=1 "$SOFTDYN" shear --packing "$out/softdyn-packing.json" --tau 0.5 --beta 1 \
   --t-max "$SOFTDYN_TST" --out "$out/softdyn-run" > "$out/softdyn-shear.log" 2>&1
+# A peer that fails (e.g. LAMMPS' explicit lubrication blowing up, "Lost atoms") is said and
+# left out of the table; the others are still timed and compared.
+rm -f "$out/yade-creep.json" "$out/lammps.log"
 timeout 1800 yade -n -f2 -j1 -x "$here/yade_creep.py" "${YARGS[@]}" --load "$out/yade-state.yade.gz" \
-  --shear-steps 0 --creep-steps "$YADE_STEPS" --out "$out/yade-creep.json" > "$out/yade-creep.log" 2>&1
+  --shear-steps 0 --creep-steps "$YADE_STEPS" --out "$out/yade-creep.json" > "$out/yade-creep.log" 2>&1 \
+  || echo "tools/peers/run.sh: Yade's creep stage failed (rc $?), see $out/yade-creep.log" >&2
 (cd "$out" && timeout 1800 lmp -in "$here/in.creep_lammps" -var a "$A" -var E "$E" -var rho "$RHO" \
   -var eta "$ETA" -var h0 "$H0" -var P "$PN" -var tau "$TAU" -var dt "$LAMMPS_DT" \
-  -var nsteps "$LAMMPS_STEPS" -log "$out/lammps.log" > /dev/null 2>&1)
+  -var nsteps "$LAMMPS_STEPS" -log "$out/lammps.log" > /dev/null 2>&1) \
+  || echo "tools/peers/run.sh: LAMMPS failed (rc $?): $(grep -m1 ERROR "$out/lammps.log" || true)" >&2
 uptime >> "$out/load.txt"
 ${PEERS_RESUME:-true}
 trap - EXIT

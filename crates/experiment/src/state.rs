@@ -5,8 +5,10 @@
 //!   zero); mass and inertia follow from the radius and `material.ti`;
 //! - `particles[k].higher_derivatives` = `[force, torque, acceleration, jerk, spin_rate,
 //!   spin_rate2]` (the forces at the stored state and the Gear history), so a restart
-//!   continues bit for bit with either particle scheme;
-//! - `cell.extra` = `[reach, offset_lo, offset_wraps, strain_lo, sum f (x) l (9, row-major)]`;
+//!   continues bit for bit with any particle scheme; with the `scaled` scheme a seventh entry
+//!   `[kick mass, kick moment of inertia, 0]` ([`softdyn_integrator::KickInertia`]);
+//! - `cell.extra` = `[reach, offset_lo, offset_wraps, strain_lo, sum f (x) l (9, row-major)]`,
+//!   and with the `scaled` scheme the cell's kick mass after them;
 //!   the energy ledger is a diagnostic of one session and restarts at zero;
 //! - `pairs[k]`: the pair state exactly as the pair law stores it: `gap` (the normal state
 //!   variable, `delta_n = |branch| - R_i - R_j - gap`), `delta_t`, `theta`, `branch`.
@@ -17,7 +19,8 @@ use nalgebra::{Matrix3, Vector3};
 use softdyn_cell::{Cell, PairId};
 use softdyn_contact::FullState;
 use softdyn_integrator::{
-    CellDrive, Continuation, EnergyLedger, GearHistory, Numerics, Particles, StoredPair,
+    CellDrive, Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, Particles,
+    StoredPair,
 };
 use softdyn_scene::{CellRecord, PairRecord, ParticleRecord, Scene, Snapshot, StateKind};
 
@@ -48,6 +51,9 @@ fn cell_record(cell: &Cell, continuation: &Continuation) -> CellRecord {
             extra.push(fl[(r, c)]);
         }
     }
+    if let Some(k) = &continuation.kick {
+        extra.push(k.cell_mass);
+    }
     CellRecord {
         lx: cell.lx(),
         lz: cell.lz(),
@@ -60,8 +66,9 @@ fn cell_record(cell: &Cell, continuation: &Continuation) -> CellRecord {
     }
 }
 
-/// The contact stress `sum f (x) l` saved with a cell, and the (fresh) energy ledger.
-type CellRestart = (Matrix3<f64>, EnergyLedger);
+/// The contact stress `sum f (x) l` saved with a cell, the (fresh) energy ledger, and the
+/// cell's kick mass of the `scaled` scheme when saved.
+type CellRestart = (Matrix3<f64>, EnergyLedger, Option<f64>);
 
 /// The cell of a record, and the stress/ledger part of its restart data (if present).
 fn cell_from_record(
@@ -75,8 +82,9 @@ fn cell_from_record(
     };
     // 16 numbers: files of the first development builds, which also held the energy ledger
     // (a diagnostic of one session, ignored).
+    // 14 numbers: a `scaled` run's, with the cell's kick mass last.
     let (reach, offset_lo, wraps, strain_lo, rest) =
-        if r.extra.len() == CELL_EXTRA || r.extra.len() == CELL_EXTRA + 3 {
+        if [CELL_EXTRA, CELL_EXTRA + 1, CELL_EXTRA + 3].contains(&r.extra.len()) {
             (
                 r.extra[0],
                 r.extra[1],
@@ -88,8 +96,10 @@ fn cell_from_record(
             (scene.interaction_range(), 0.0, 0, 0.0, None)
         } else {
             return Err(bad(format!(
-                "cell.extra holds {} numbers; expected 0 or {CELL_EXTRA} (or {} from early builds)",
+                "cell.extra holds {} numbers; expected 0, {CELL_EXTRA} or {} (or {} from early \
+                 builds)",
                 r.extra.len(),
+                CELL_EXTRA + 1,
                 CELL_EXTRA + 3
             )));
         };
@@ -100,9 +110,10 @@ fn cell_from_record(
         "strain": r.strain, "strain_lo": strain_lo,
     });
     let cell: Cell = serde_json::from_value(value).map_err(|e| bad(format!("cell: {e}")))?;
+    let kick_cell_mass = (r.extra.len() == CELL_EXTRA + 1).then(|| r.extra[CELL_EXTRA]);
     let extra = rest.map(|x| {
         let fl = Matrix3::from_row_slice(&x[..9]);
-        (fl, EnergyLedger::default())
+        (fl, EnergyLedger::default(), kick_cell_mass)
     });
     Ok((cell, extra))
 }
@@ -121,14 +132,20 @@ impl Simulation {
                 velocity: a3(&p.velocity[k]),
                 spin: a3(&p.spin[k]),
                 radius: p.radius[k],
-                higher_derivatives: vec![
-                    a3(&c.force[k]),
-                    a3(&c.torque[k]),
-                    a3(&c.gear.acceleration[k]),
-                    a3(&c.gear.jerk[k]),
-                    a3(&c.gear.spin_rate[k]),
-                    a3(&c.gear.spin_rate2[k]),
-                ],
+                higher_derivatives: {
+                    let mut h = vec![
+                        a3(&c.force[k]),
+                        a3(&c.torque[k]),
+                        a3(&c.gear.acceleration[k]),
+                        a3(&c.gear.jerk[k]),
+                        a3(&c.gear.spin_rate[k]),
+                        a3(&c.gear.spin_rate2[k]),
+                    ];
+                    if let Some(kick) = &c.kick {
+                        h.push([kick.mass[k], kick.inertia[k], 0.0]);
+                    }
+                    h
+                },
             })
             .collect();
         snap.pairs = self
@@ -176,8 +193,12 @@ impl Simulation {
             .particles
             .iter()
             .all(|p| p.higher_derivatives.len() == DERIVATIVES);
-        let continuation = match (have, cell_extra) {
-            (true, Some((contact_stress, ledger))) => {
+        let have_kick = snap
+            .particles
+            .iter()
+            .all(|p| p.higher_derivatives.len() == DERIVATIVES + 1);
+        let continuation = match (have || have_kick, cell_extra) {
+            (true, Some((contact_stress, ledger, kick_cell_mass))) => {
                 let col = |k: usize| -> Vec<Vector3<f64>> {
                     snap.particles
                         .iter()
@@ -197,6 +218,22 @@ impl Simulation {
                     },
                     contact_stress,
                     ledger,
+                    kick: match (have_kick, kick_cell_mass) {
+                        (true, Some(cell_mass)) => Some(KickInertia {
+                            mass: snap
+                                .particles
+                                .iter()
+                                .map(|p| p.higher_derivatives[6][0])
+                                .collect(),
+                            inertia: snap
+                                .particles
+                                .iter()
+                                .map(|p| p.higher_derivatives[6][1])
+                                .collect(),
+                            cell_mass,
+                        }),
+                        _ => None,
+                    },
                 })
             }
             _ => None,

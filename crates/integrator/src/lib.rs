@@ -28,6 +28,6 @@ pub use error::{StepError, StepErrorKind};
 pub use external::ExternalForces;
 pub use particles::Particles;
 pub use system::{
-    Continuation, EnergyLedger, GearHistory, Numerics, Observables, ParticleScheme, StoredPair,
-    System,
+    Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, Observables, ParticleScheme,
+    StoredPair, System,
 };

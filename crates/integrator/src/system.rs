@@ -362,6 +362,24 @@ pub struct Continuation {
     pub contact_stress: Matrix3<f64>,
     /// Energy ledger.
     pub ledger: EnergyLedger,
+    /// The kick inertia of [`ParticleScheme::Scaled`] at the current state (`None` for the
+    /// other schemes): computed from the pair responses of the last step's update, which an
+    /// evaluation at the saved state reproduces only to round-off, so a bit-exact restart
+    /// takes it from here.
+    #[serde(default)]
+    pub kick: Option<KickInertia>,
+}
+
+/// The masses and moments of inertia of [`ParticleScheme::Scaled`]'s kicks (`m`, `J` of each
+/// particle, in units of the particles' own, and the cell's kick mass), saved for a restart.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KickInertia {
+    /// Per particle, the mass of its kicks, `max(m, dt^2 S_m / THETA_T^2)`.
+    pub mass: Vec<f64>,
+    /// Per particle, the moment of inertia of its kicks, `max(J, dt^2 S_J / THETA^2)`.
+    pub inertia: Vec<f64>,
+    /// The cell's mass in its kicks, `max(M, dt^2 S_cell / THETA^2)`.
+    pub cell_mass: f64,
 }
 
 fn finite3(v: &Vector3<f64>) -> bool {
@@ -529,6 +547,18 @@ impl<M: ContactModel> System<M> {
             system.gear = c.gear;
             system.contact_stress = c.contact_stress;
             system.ledger = c.ledger;
+            if let Some(k) = c.kick
+                && system.numerics.particle_scheme == ParticleScheme::Scaled
+            {
+                if k.mass.len() != n || k.inertia.len() != n {
+                    return Err(StepError::setup(format!(
+                        "continuation kick inertia does not match the {n} particles"
+                    )));
+                }
+                system.kick_mass = k.mass;
+                system.kick_inertia = k.inertia;
+                system.kick_cell_mass = k.cell_mass;
+            }
         } else {
             // The Gear history starts from the accelerations at the initial state,
             // `a = F/m - L v'` (what the corrector stores), `dOmega/dt = T/J`.
@@ -722,6 +752,13 @@ impl<M: ContactModel> System<M> {
             gear: self.gear.clone(),
             contact_stress: self.contact_stress,
             ledger: self.ledger,
+            kick: (self.numerics.particle_scheme == ParticleScheme::Scaled
+                && !self.kick_mass.is_empty())
+            .then(|| KickInertia {
+                mass: self.kick_mass.clone(),
+                inertia: self.kick_inertia.clone(),
+                cell_mass: self.kick_cell_mass,
+            }),
         }
     }
 

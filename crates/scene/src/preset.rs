@@ -96,8 +96,11 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
 /// (`h0 = 2e-3`) against [`FAITHFUL`], the largest deviation of gamma(t) was 4e-4, and the run
 /// was 14-22x cheaper in wall time. `dt = 20 t_M` fails with plain Verlet (the spins, `J = m
 /// d^2/10` turned by the tangential springs at arm `R`, oscillate with `omega dt > 2`);
-/// [`ParticleScheme::Scaled`] lifts that limit (`docs/accuracy.md`) but is not the default
-/// until its accuracy is measured at full N on both accuracy points. Change the numbers HERE
+/// [`ParticleScheme::Scaled`] lifts that limit: at N = 1000 it moved Delta by +0.02 % / -0.06 %
+/// at `20 t_M` and +0.17 % / -0.06 % at `30 t_M` (`h0 = 5e-2` / `2e-3`, `docs/accuracy.md`),
+/// but it is not the default yet: with it at `30 t_M` a small collapsing cell (N = 80) failed
+/// 3x earlier, not yet explained (its resumes are bit-identical since the checkpoint carries
+/// the kick inertia). Change the numbers HERE
 /// only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them from this
 /// constant (the default scene text only refers to it by name).
 pub const FAST: NumericsPreset = NumericsPreset {

@@ -692,6 +692,53 @@ fn assert_same_run(a: &Path, b: &Path) {
     );
 }
 
+/// The `scaled` scheme's kick inertia is part of the checkpoint: a run interrupted between
+/// checkpoints and resumed equals the uninterrupted one byte for byte (the kick masses are
+/// computed from the last update's pair responses, which an evaluation at the saved state
+/// reproduces only to round-off).
+#[test]
+fn a_scaled_run_resumes_to_the_same_bytes() {
+    let (_, packing, _) = packing();
+    let dir = workdir("resume-scaled");
+    let packing = packing.to_str().expect("utf-8 path");
+    let numerics = [
+        "--preset",
+        "custom",
+        "--particle-scheme",
+        "scaled",
+        "--contact-scheme",
+        "implicit",
+        "--dt-over-tm",
+        "20",
+    ];
+    let shear = |out: &str, extra: &[&str]| {
+        let mut args = vec!["shear", "--packing", packing, "--tau", "0.5"];
+        args.extend(SHORT_RUN);
+        args.extend(numerics);
+        args.extend(["--out", out]);
+        args.extend(extra);
+        ok(&dir, &args)
+    };
+    shear("whole/", &[]);
+    // dt = 20 t_M, t_M = kappa t_St / (3 pi).
+    let kappa = read_json(Path::new(packing))["scene"]["material"]["kappa"]
+        .as_f64()
+        .expect("kappa");
+    let dt = 20.0 * kappa / (3.0 * std::f64::consts::PI);
+    let text = shear("once/", &["--max-steps", &steps_to(0.74, dt)]);
+    assert!(text.contains("stopped: step-limit"), "{text}");
+    let cp = read_json(&dir.join("once/checkpoint.json"));
+    assert_eq!(
+        cp["particles"][0]["higher_derivatives"]
+            .as_array()
+            .map(|h| h.len()),
+        Some(7),
+        "the checkpoint carries the kick inertia"
+    );
+    ok(&dir, &["shear", "--resume", "once/"]);
+    assert_same_run(&dir.join("whole"), &dir.join("once"));
+}
+
 #[test]
 fn interrupted_and_resumed_runs_equal_the_uninterrupted_run() {
     let (_, packing, _) = packing();

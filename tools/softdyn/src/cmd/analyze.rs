@@ -872,7 +872,11 @@ fn sweep(
                 fit.as_ref().ok(),
                 &|h0| t_sep_eq5(h0, kappa, h_sep).ok(),
                 &png,
-                &PlotOptions::default(),
+                &PlotOptions {
+                    title: (reading != Reading::Lines)
+                        .then(|| format!("Creep time read as {} against h0", reading.label())),
+                    ..PlotOptions::default()
+                },
             )?;
             written.push(png);
         } else {
