@@ -8,8 +8,10 @@
 #
 # The results folder, the softdyn binary and the venv must be on a file system that the
 # compute nodes share with the login node (build softdyn there, or on a node of the same
-# architecture). Flags on the command line win over these, for instance
-#   --default-resources slurm_account=myproj slurm_partition=compute
+# architecture). Flags on the command line win over these; but --default-resources on the
+# command line replaces the whole default-resources block below (give every key again there),
+# so set the account here, or per rule with --set-resources RULE:slurm_account=myproject.
+# Checked on a one-node Slurm 22.05 by tools/workflow/slurm-check.sh (docs/workflow.md).
 executor: slurm
 jobs: 100                 # at most this many jobs queued or running at once
 latency-wait: 60          # seconds to wait for outputs to show up on the shared file system
@@ -18,10 +20,17 @@ rerun-incomplete: true    # redo jobs whose node died (shear resumes from its ch
 retries: 2                # resubmit a failed job twice; a shear job that hit its time limit
                           # resumes from its last checkpoint and asks for attempt x runtime
 printshellcmds: true
+# Job states come from sacct, which needs Slurm accounting (slurmdbd); without it:
+# slurm-status-command: squeue
+# The first status poll comes 40 s after a submission, then every 40 s (+10 s per poll that
+# finds nothing finished, at most 180 s): each stage of the workflow waits ~40 s or more.
+# slurm-init-seconds-before-status-checks: 40
 # Every job's resources. The Snakefile sets runtime (minutes), mem_mb and threads (sbatch
 # --cpus-per-task) of each rule from the sweep file's `resources:` and `threads:`; these fill in
-# whatever a rule does not set. Account and partition: leave them out to use Slurm's default
-# partition and the account the plugin finds for you (sacctmgr), or set them here.
+# whatever a rule does not set. Account: set it (uncomment and edit): the pinned plugin 2.8.0
+# cannot guess it (its `sacct ... | tail -1` runs without a shell: "sacct: invalid option --
+# '1'") and submits without -A, which only works where Slurm picks a default account itself.
+# Partition: left out, the cluster's default partition.
 default-resources:
   runtime: 60
   mem_mb: 1000
