@@ -16,7 +16,7 @@
 # it started by PID, and removes its temp folder. It needs root (slurmd), the Debian packages
 # slurm-wlm, slurmdbd, slurm-wlm-mysql-plugin, munge and mariadb-server (apt), and touches
 # nothing under /etc: no service/systemctl, no policy-rc.d. Not run in CI (it needs those
-# packages; about 25 minutes on a loaded 2-core box, most of it check 2).
+# packages; on a loaded 2-core box about 5 minutes for check 1, 25-65 for check 2).
 #
 #   sudo bash tools/workflow/slurm-check.sh        (needs target/release/softdyn; builds nothing)
 #
