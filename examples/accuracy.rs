@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example accuracy -- N H0 TAU T_MAX OUT.csv [variant ...]` where a
 //! variant is `particle:contact:dt_over_tm:modes:skin[:ti]` (e.g. `gear:explicit:0.2:all:0.15`,
-//! or `verlet:implicit:20:all:0.15:0.4` for a heavier inertia `t_i = 0.4 t_St`); the first
+//! or `verlet:implicit:20:all:0.15:0.4` for a heavier inertia `t_i = 0.4 t_St`, or
+//! `overdamped:implicit:100:all:0.15:0` for massless particles); the first
 //! variant is the reference. In place of `N`, a packing file (`*.json`, from `softdyn prepare`
 //! or a sweep) is sheared as it is, with its own scene; `H0` must then match the file's.
 //! Prints and writes one CSV row per variant: Delta, state, the largest deviation of gamma(t)
@@ -133,6 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scene.numerics.particle_scheme = match f[0] {
             "verlet" => ParticleScheme::Verlet,
             "scaled" => ParticleScheme::Scaled,
+            "overdamped" => ParticleScheme::Overdamped,
             _ => ParticleScheme::Gear,
         };
         scene.numerics.contact_scheme = match f[1] {

@@ -15,6 +15,24 @@ use softdyn_scene::{ContactScheme, Scene};
 /// cell answers within `2 t_cell = t_i / 2`.
 pub const CELL_TIME_OVER_TI: f64 = 0.25;
 
+/// The stress-controlled cell's response time with massless particles (the overdamped
+/// scheme), in `t_St`: there the cell has no inertia and its rates are unknowns of the force
+/// balance, `V (tau - sigma_xy) = xi_c gamma_dot`, `V (-sigma_yy - P) = xi_c epsilon_dot`,
+/// with the regularising drag `xi_c = V P t_cell` (`docs/model.md`, "Overdamped particles"):
+/// the stresses then differ from the applied ones by `P t_cell` times the strain rates,
+/// `1e-4 P` at `gamma_dot = 0.1 / t_St`.
+pub const OVERDAMPED_CELL_TIME: f64 = 1e-3;
+
+/// The cell's response time `t_cell` of a scene: `CELL_TIME_OVER_TI t_i` with inertia, the
+/// drag time [`OVERDAMPED_CELL_TIME`] with massless particles.
+pub fn cell_time(scene: &Scene) -> f64 {
+    if scene.numerics.particle_scheme == softdyn_scene::ParticleScheme::Overdamped {
+        OVERDAMPED_CELL_TIME
+    } else {
+        CELL_TIME_OVER_TI * scene.material.ti
+    }
+}
+
 /// A system whose pair law is the scene's: normal mode only when sliding and rotation are
 /// both off (the cheap kernel), the full law otherwise.
 #[derive(Clone, Debug)]
@@ -62,6 +80,7 @@ pub fn numerics(scene: &Scene) -> Result<Numerics, ExperimentError> {
             softdyn_scene::ParticleScheme::Gear => ParticleScheme::Gear,
             softdyn_scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
             softdyn_scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
+            softdyn_scene::ParticleScheme::Overdamped => ParticleScheme::Overdamped,
         },
         contact_scheme: match n.contact_scheme {
             ContactScheme::Explicit => Scheme::Explicit,
@@ -80,7 +99,7 @@ pub fn drive(scene: &Scene, shear: Option<softdyn_integrator::ShearStress>) -> C
     CellDrive {
         pressure: Some(1.0),
         shear,
-        response_time: CELL_TIME_OVER_TI * scene.material.ti,
+        response_time: cell_time(scene),
     }
 }
 

@@ -18,6 +18,16 @@ pub enum StepErrorKind {
         /// Which quantity (`"position"`, `"velocity"`, `"spin"`).
         quantity: &'static str,
     },
+    /// The overdamped scheme's force balance was not met within its Newton iterations
+    /// (`docs/model.md`, "Overdamped particles").
+    Balance {
+        /// Largest residual reached (`P d^2`, or `P` for the cell's stresses).
+        residual: f64,
+        /// The tolerance it had to meet.
+        tolerance: f64,
+        /// Newton iterations taken.
+        iterations: usize,
+    },
     /// Invalid system set-up (lengths, parameters).
     Setup(String),
 }
@@ -84,6 +94,13 @@ impl StepError {
             StepErrorKind::NonFiniteParticle { particle, quantity } => {
                 format!("particle {particle} has a non-finite {quantity}")
             }
+            StepErrorKind::Balance {
+                residual,
+                tolerance,
+                iterations,
+            } => format!(
+                "the force balance of the massless particles was not met: residual {residual:.3e}                  above the tolerance {tolerance:.1e} P d^2 after {iterations} Newton iterations"
+            ),
             StepErrorKind::Setup(_) => String::new(),
         };
         s.push_str(": ");
@@ -112,6 +129,7 @@ impl StepError {
             | StepErrorKind::Cell(CellError::TooManyParticles { .. }) => false,
             StepErrorKind::Cell(_) => true,
             StepErrorKind::NonFiniteParticle { .. } => true,
+            StepErrorKind::Balance { .. } => true,
             StepErrorKind::Setup(_) => false,
         }
     }
@@ -190,6 +208,10 @@ impl StepError {
                 "Cause: the run became unstable (numbers grew without bound). Remedy: \
                  {LOWER_DT}{or_implicit}; light particles (small material.ti) need a time step \
                  below t_i / 10."
+            ),
+            StepErrorKind::Balance { .. } => format!(
+                "Cause: Newton's method on the force balance did not converge within the step \
+                 (the pair network changed too much over one step). Remedy: {LOWER_DT}."
             ),
             StepErrorKind::Setup(_) => {
                 "Remedy: fix the scene or the state file the system was built from.".to_owned()

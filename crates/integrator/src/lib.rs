@@ -28,6 +28,7 @@ pub use error::{StepError, StepErrorKind};
 pub use external::ExternalForces;
 pub use particles::Particles;
 pub use system::{
-    Continuation, EnergyLedger, GearHistory, Numerics, Observables, ParticleScheme, StoredPair,
+    BalanceStats, Continuation, EnergyLedger, GearHistory, Numerics, OVERDAMPED_DRAG,
+    OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables, ParticleScheme, StoredPair,
     System,
 };

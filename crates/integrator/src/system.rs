@@ -10,6 +10,12 @@ use serde::{Deserialize, Serialize};
 use softdyn_cell::{Cell, CellError, NeighbourParams, PairId, VerletList, match_pairs};
 use softdyn_contact::{ContactError, ContactModel, Kinematics, Modes, PairResponse, Scheme};
 
+mod overdamped;
+pub use overdamped::{
+    BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE,
+};
+use overdamped::{OverdampedWork, PairLin, pair_lin};
+
 /// How particle positions, velocities and spins are advanced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -27,6 +33,14 @@ pub enum ParticleScheme {
     /// are kept everywhere else (kinetic energy, kinetic stress). It lifts the limit set by
     /// the spins (`J = m d^2 / 10`, turned by tangential springs at arm `R`).
     Scaled,
+    /// Massless particles (issue 14, `docs/model.md`, "Overdamped particles"): no Newton
+    /// equation; at every step the peculiar velocities (and the spins, when rotation is
+    /// modelled) and the driven cell rates are those for which every particle's force and
+    /// torque balance, `F_i(t + dt) + F_ext,i(t + dt) - xi_i v'_i = 0`, holds at the end of the
+    /// step (with the implicit pair update), solved by Newton's method over the pair network
+    /// with preconditioned conjugate gradients ([`OVERDAMPED_TOLERANCE`]). Masses and inertias
+    /// are not used (they may be zero).
+    Overdamped,
 }
 
 /// The bound on `omega dt` of the [`ParticleScheme::Scaled`] kicks of the spins and the cell
@@ -308,6 +322,11 @@ pub struct System<M: ContactModel> {
     damping: f64,
     /// Buffer of the parallel drift.
     scratch: Vec<Vector3<f64>>,
+    /// Per candidate pair, its linearised response over one step
+    /// ([`ParticleScheme::Overdamped`]; unused otherwise).
+    lin: Vec<PairLin>,
+    /// Buffers, drag and statistics of the force balance ([`ParticleScheme::Overdamped`]).
+    od: OverdampedWork,
 }
 
 /// From this many particles on, the per-particle loops of a step (kicks, drift, wrap) run in
@@ -422,12 +441,24 @@ impl<M: ContactModel> System<M> {
                 numerics.dt
             )));
         }
+        // Massless particles are valid with the overdamped scheme only (it never divides by
+        // a mass); the inertial schemes need m, J > 0.
+        let massless_ok = numerics.particle_scheme == ParticleScheme::Overdamped;
         for i in 0..n {
             let (m, j) = (particles.mass[i], particles.inertia[i]);
-            let valid = m > 0.0 && j > 0.0 && m.is_finite() && j.is_finite();
+            let valid = if massless_ok {
+                m >= 0.0 && j >= 0.0 && m.is_finite() && j.is_finite()
+            } else {
+                m > 0.0 && j > 0.0 && m.is_finite() && j.is_finite()
+            };
             if !valid {
+                let need = if massless_ok {
+                    "finite and >= 0"
+                } else {
+                    "finite and positive (massless particles need the overdamped particle scheme)"
+                };
                 return Err(StepError::setup(format!(
-                    "particle {i}: mass {} and inertia {} must be finite and positive",
+                    "particle {i}: mass {} and inertia {} must be {need}",
                     particles.mass[i], particles.inertia[i]
                 )));
             }
@@ -506,6 +537,8 @@ impl<M: ContactModel> System<M> {
             kick_cell_mass: drive.mass(),
             damping: 0.0,
             scratch: Vec::new(),
+            lin: Vec::new(),
+            od: OverdampedWork::default(),
         };
         // Forces at the initial state: evaluate (no update) every pair in range.
         system.evaluate_pairs(None)?;
@@ -529,7 +562,7 @@ impl<M: ContactModel> System<M> {
             system.gear = c.gear;
             system.contact_stress = c.contact_stress;
             system.ledger = c.ledger;
-        } else {
+        } else if system.numerics.particle_scheme != ParticleScheme::Overdamped {
             // The Gear history starts from the accelerations at the initial state,
             // `a = F/m - L v'` (what the corrector stores), `dOmega/dt = T/J`.
             for i in 0..n {
@@ -631,9 +664,11 @@ impl<M: ContactModel> System<M> {
                 self.external = Some(e);
             }
         }
-        for i in 0..n {
-            let v = self.particles.velocity[i];
-            self.gear.acceleration[i] = self.acceleration(i, &v);
+        if self.numerics.particle_scheme != ParticleScheme::Overdamped {
+            for i in 0..n {
+                let v = self.particles.velocity[i];
+                self.gear.acceleration[i] = self.acceleration(i, &v);
+            }
         }
         Ok(())
     }
@@ -762,6 +797,13 @@ impl<M: ContactModel> System<M> {
             rows.clear();
             rows.resize(len, [0.0; 4]);
         }
+        let overdamped = self.numerics.particle_scheme == ParticleScheme::Overdamped;
+        let mut lin = std::mem::take(&mut self.lin);
+        if lin.len() != len {
+            lin.clear();
+            lin.resize(len, PairLin::default());
+        }
+        let implicit = scheme == Scheme::Implicit;
         let failed = std::sync::atomic::AtomicBool::new(false);
         let this = &*self;
         this.list
@@ -770,14 +812,18 @@ impl<M: ContactModel> System<M> {
             .zip(this.states.par_iter())
             .zip(next.par_iter_mut())
             .zip(rows.par_iter_mut())
+            .zip(lin.par_iter_mut())
             .with_min_len(512)
-            .map(|(((id, state), next_state), stiff)| {
+            .map(|((((id, state), next_state), stiff), lin_k)| {
                 let (i, j) = id.indices();
                 let l = this
                     .cell
                     .min_image(&this.particles.position[i], &this.particles.position[j])
                     .l;
                 let kin = this.kinematics(i, j, l);
+                if overdamped {
+                    *lin_k = PairLin::default();
+                }
                 if !model.in_cutoff(&kin) {
                     *next_state = None;
                     return match state {
@@ -817,6 +863,9 @@ impl<M: ContactModel> System<M> {
                                 step_dt,
                             );
                         }
+                        if let (true, Some(dt)) = (overdamped, dt) {
+                            *lin_k = pair_lin(&r, l, modes, alpha, dt, implicit);
+                        }
                         *next_state = Some(next);
                         Slot::Active(PairOut {
                             force_i: r.force_i,
@@ -839,6 +888,7 @@ impl<M: ContactModel> System<M> {
         self.slots = slots;
         self.next_states = next;
         self.stiff_rows = rows;
+        self.lin = lin;
         if !failed.into_inner() {
             return Ok(());
         }
@@ -1092,6 +1142,11 @@ impl<M: ContactModel> System<M> {
 
     /// Before the list is rebuilt within a step: the list and the pair states into the backup.
     fn stash_list(&mut self) {
+        // Only the first rebuild of a step is stashed (the overdamped scheme may rebuild in
+        // several of its iterations; the backup must hold the list of the step's start).
+        if self.list_stashed {
+            return;
+        }
         if let Some(b) = &mut self.backup {
             b.states.clone_from(&self.states);
             match &mut b.list {
@@ -1292,6 +1347,7 @@ impl<M: ContactModel> System<M> {
         let result = match self.numerics.particle_scheme {
             ParticleScheme::Verlet | ParticleScheme::Scaled => self.step_verlet(),
             ParticleScheme::Gear => self.step_gear(),
+            ParticleScheme::Overdamped => self.step_overdamped(),
         };
         if let Err(mut e) = result {
             self.restore_backup();

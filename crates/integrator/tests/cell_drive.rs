@@ -240,6 +240,7 @@ fn cell_accelerates_at_the_stress_imbalance_over_its_mass() {
                 let eps = eps_a * moved;
                 (a.gamma_dot + dt * shear(&b), eps + dt * normal(&b, eps))
             }
+            ParticleScheme::Overdamped => unreachable!("inertial cells only"),
         };
         assert!(
             (b.gamma_dot - gamma_dot).abs() <= 1e-12 * gamma_dot.abs(),

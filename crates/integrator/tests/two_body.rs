@@ -115,7 +115,7 @@ fn compare(h0: f64, contact: Scheme, schemes: &[ParticleScheme], full_model: boo
             );
             let bound = match scheme {
                 ParticleScheme::Verlet | ParticleScheme::Scaled => 1e-9,
-                ParticleScheme::Gear => 1e-6,
+                ParticleScheme::Gear | ParticleScheme::Overdamped => 1e-6,
             };
             assert!(
                 rel <= bound,

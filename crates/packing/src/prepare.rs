@@ -34,9 +34,27 @@ pub const COMPACTION_MAX_DT_OVER_TM: f64 = 60.0;
 
 /// The compaction's time step over `t_M` for a scene: `t_i / 10` (the particles' inertia
 /// resolved), between [`COMPACTION_DT_OVER_TM`] and [`COMPACTION_MAX_DT_OVER_TM`].
+///
+/// Massless particles (the overdamped scheme, `t_i = 0`) have no inertial limit: their
+/// compaction steps at the scene's own `dt_over_tm`, at most
+/// [`COMPACTION_MAX_OVERDAMPED_DT_OVER_TM`].
 pub fn compaction_dt_over_tm(scene: &Scene) -> f64 {
+    if is_overdamped(scene) {
+        return scene
+            .numerics
+            .dt_over_tm
+            .min(COMPACTION_MAX_OVERDAMPED_DT_OVER_TM);
+    }
     (0.1 * scene.material.ti / scene.material.t_m())
         .clamp(COMPACTION_DT_OVER_TM, COMPACTION_MAX_DT_OVER_TM)
+}
+
+/// Largest time step of the compaction of massless particles over `t_M`.
+pub const COMPACTION_MAX_OVERDAMPED_DT_OVER_TM: f64 = 100.0;
+
+/// Whether the scene's particles are massless (the overdamped scheme).
+fn is_overdamped(scene: &Scene) -> bool {
+    scene.numerics.particle_scheme == ParticleScheme::Overdamped
 }
 /// Rate of the artificial drag on the particles during the compaction, in `1/t_St`
 /// (`System::set_velocity_damping`): it removes the kinetic energy that the large step leaves in
@@ -116,7 +134,11 @@ fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
         rotation: false,
     };
     s.numerics.preset = Preset::Custom;
-    s.numerics.particle_scheme = ParticleScheme::Scaled;
+    // Massless particles keep the overdamped scheme (the cell drive's t_cell = 1 is then the
+    // drag time of the cell: the loose box closes at a rate of about 1/t_St too).
+    if !is_overdamped(scene) {
+        s.numerics.particle_scheme = ParticleScheme::Scaled;
+    }
     s.numerics.contact_scheme = ContactScheme::Implicit;
     s.numerics.dt_over_tm = dt_over_tm;
     s

@@ -39,7 +39,9 @@ mod snapshot;
 pub use atomic::{write_atomic_bytes, write_atomic_with};
 pub use error::{Position, SceneError, StateError, ValidationError};
 pub use overrides::Overrides;
-pub use preset::{ContactScheme, FAITHFUL, FAST, NumericsPreset, ParticleScheme, Preset};
+pub use preset::{
+    ContactScheme, FAITHFUL, FAST, NumericsPreset, OVERDAMPED, ParticleScheme, Preset,
+};
 pub use scene::{
     MAX_CELL_ELONGATION, MAX_PACKING_FRACTION, Material, Modes, Numerics, Prepare, Protocol,
     SCENE_FORMAT_VERSION, Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,

@@ -21,6 +21,11 @@ pub enum ParticleScheme {
     /// lifts the limit that the spins set on `dt` (`J = m d^2/10` turned by tangential
     /// springs at arm `R`). No extra state.
     Scaled,
+    /// Massless particles (issue 14): no Newton equation; the velocities (and spins) at every
+    /// step are those that balance every particle's forces and torques, with the cell's rates
+    /// set by the same balance of the applied stresses. Valid with `material.ti = 0` only
+    /// (and `ti = 0` only with it); no inertial limit on `dt`. No extra state.
+    Overdamped,
 }
 
 /// Update of the per-pair contact states (`delta`, `theta`), MODEL.md Eq. (B2).
@@ -42,6 +47,9 @@ pub enum Preset {
     /// The cheapest robust settings whose Delta stays within 2 % of `faithful` ([`FAST`],
     /// measured in `docs/accuracy.md`).
     Fast,
+    /// Massless particles ([`OVERDAMPED`]): the overdamped scheme, implicit contacts,
+    /// `dt = 100 t_M`; needs `material.ti = 0` (`docs/accuracy.md`).
+    Overdamped,
     /// No preset: the scene's own `particle_scheme`, `contact_scheme`, `dt_over_tm`, `skin`.
     Custom,
 }
@@ -52,6 +60,7 @@ impl Preset {
         match self {
             Preset::Faithful => Some(FAITHFUL),
             Preset::Fast => Some(FAST),
+            Preset::Overdamped => Some(OVERDAMPED),
             Preset::Custom => None,
         }
     }
@@ -61,6 +70,7 @@ impl Preset {
         match self {
             Preset::Faithful => "faithful",
             Preset::Fast => "fast",
+            Preset::Overdamped => "overdamped",
             Preset::Custom => "custom",
         }
     }
@@ -104,5 +114,16 @@ pub const FAST: NumericsPreset = NumericsPreset {
     particle_scheme: ParticleScheme::Verlet,
     contact_scheme: ContactScheme::Implicit,
     dt_over_tm: 10.0,
+    skin: 0.15,
+};
+
+/// The `overdamped` preset (issue 14), for massless particles (`material.ti = 0`: bubbles,
+/// droplets, soft colloids): the overdamped particle scheme (force balance at every step),
+/// the `implicit` contact update, `dt = 100 t_M` (10x fewer steps than [`FAST`]; the pair
+/// update's accuracy, not inertia, bounds it: `docs/accuracy.md`), skin 0.15 d.
+pub const OVERDAMPED: NumericsPreset = NumericsPreset {
+    particle_scheme: ParticleScheme::Overdamped,
+    contact_scheme: ContactScheme::Implicit,
+    dt_over_tm: 100.0,
     skin: 0.15,
 };

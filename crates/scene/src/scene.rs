@@ -76,7 +76,9 @@ pub struct Material {
     /// Exponent `alpha` of the steric repulsion `(h / h0)^(-alpha)`; paper: `8`.
     pub alpha: f64,
     /// Inertial time over Stokes time, `t_i / t_St`; the mass of a particle of diameter `d` is
-    /// `m = (t_i / t_St)^2` in reduced units; paper: `0.1`.
+    /// `m = (t_i / t_St)^2` in reduced units; paper: `0.1`. `0` (massless particles: bubbles,
+    /// droplets, the paper's Table I) needs `numerics.particle_scheme = "overdamped"`, which
+    /// needs it.
     pub ti: f64,
     /// Distribution of the particle diameters (the paper does not state its own).
     pub size_distribution: SizeDistribution,
@@ -667,9 +669,9 @@ impl Scene {
         interval(
             "material.ti",
             m.ti,
-            Open(0.0),
+            Closed(0.0),
             Closed(1.0),
-            "the model needs t_i <= t_St, viscous dynamics; paper: 0.1",
+            "the model needs t_i <= t_St, viscous dynamics (0: massless particles); paper: 0.1",
         )?;
         match m.size_distribution {
             SizeDistribution::Monodisperse => {}
@@ -822,8 +824,31 @@ impl Scene {
                 ),
             ));
         }
+        let overdamped = n.particle_scheme == ParticleScheme::Overdamped;
+        if overdamped && m.ti != 0.0 {
+            return Err(ValidationError::new(
+                "numerics.particle_scheme",
+                format!(
+                    "= \"overdamped\" models massless particles and needs material.ti = 0, got \
+                     material.ti = {}: set material.ti = 0 (--ti 0), or choose an inertial \
+                     particle scheme (gear, verlet, scaled; the presets faithful, fast)",
+                    num(m.ti)
+                ),
+            ));
+        }
+        if !overdamped && m.ti == 0.0 {
+            return Err(ValidationError::new(
+                "material.ti",
+                format!(
+                    "= 0 (massless particles) needs numerics.particle_scheme = \"overdamped\" \
+                     (--particle-scheme overdamped, or --preset overdamped), got \"{}\": the \
+                     inertial schemes divide by the mass",
+                    format!("{:?}", n.particle_scheme).to_lowercase()
+                ),
+            ));
+        }
         let dt = self.dt();
-        if dt > 0.1 * m.ti {
+        if !overdamped && dt > 0.1 * m.ti {
             return Err(ValidationError::new(
                 "numerics.dt_over_tm",
                 format!(

@@ -437,3 +437,48 @@ fn the_ramp_starts_at_zero_and_reaches_tau() {
     let t = 1e-12;
     assert!((p.tau_at(t) / (p.tau * t / p.beta) - 1.0).abs() < 1e-9);
 }
+
+/// Massless particles (issue 14): `material.ti = 0` goes with the overdamped scheme only, and
+/// the overdamped scheme with `ti = 0` only; each bad combination names its key. The
+/// `overdamped` preset fills the numerics and validates with `ti = 0`, at a time step far
+/// beyond the inertial rule `dt <= t_i / 10`.
+#[test]
+fn massless_particles_need_the_overdamped_scheme_and_back() {
+    let mut s = Scene::default();
+    s.material.ti = 0.0;
+    for p in [Preset::Faithful, Preset::Fast] {
+        s.numerics.set_preset(p);
+        let e = s.validate().unwrap_err();
+        assert_eq!(e.key, "material.ti", "{e}");
+        assert!(e.to_string().contains("overdamped"), "{e}");
+    }
+    s.numerics.set_preset(Preset::Overdamped);
+    s.validate().unwrap();
+    assert_eq!(s.numerics.particle_scheme, ParticleScheme::Overdamped);
+    // Beyond t_i / 10 of the paper's t_i = 0.1 (what an inertial scheme would allow).
+    assert!(s.dt() > 0.1 * 0.1, "dt {}", s.dt());
+    s.material.ti = 0.1;
+    let e = s.validate().unwrap_err();
+    assert_eq!(e.key, "numerics.particle_scheme", "{e}");
+    assert!(e.to_string().contains("material.ti"), "{e}");
+    // From a file, and through the overrides of the command line.
+    let f = Scene::from_toml_str(
+        "f",
+        "[material]\nti = 0.0\n[numerics]\npreset = \"overdamped\"\n",
+    )
+    .unwrap();
+    assert_eq!(f.numerics.dt_over_tm, softdyn_scene::OVERDAMPED.dt_over_tm);
+    let o = Overrides {
+        ti: Some(0.0),
+        particle_scheme: Some(ParticleScheme::Overdamped),
+        dt_over_tm: Some(100.0),
+        ..Overrides::default()
+    };
+    let d = o.apply(&Scene::default()).unwrap();
+    assert_eq!(d.material.ti, 0.0);
+    let bad = Overrides {
+        ti: Some(0.0),
+        ..Overrides::default()
+    };
+    assert!(bad.apply(&Scene::default()).is_err());
+}

@@ -109,11 +109,13 @@ fn parse_aspect(text: &str) -> Result<Aspect, String> {
 /// Overrides of the numerics (they change the cost and the accuracy, not the physics).
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct NumericsFlags {
-    /// Numerics preset: faithful (the paper's), fast, or custom (`numerics.preset`); applied
+    /// Numerics preset: faithful (the paper's), fast, overdamped (needs --ti 0), or custom
+    /// (`numerics.preset`); applied
     /// before the other numerics flags.
     #[arg(long, value_enum)]
     pub preset: Option<PresetArg>,
-    /// Particle scheme: gear (the paper's) or verlet (`numerics.particle_scheme`).
+    /// Particle scheme: gear (the paper's), verlet, scaled, or overdamped (massless particles,
+    /// needs --ti 0) (`numerics.particle_scheme`).
     #[arg(long, value_enum)]
     pub particle_scheme: Option<ParticleSchemeArg>,
     /// Contact-state update: explicit (the paper's) or implicit (`numerics.contact_scheme`).
@@ -217,6 +219,10 @@ pub fn refuse_unpreparable(scene: &Scene) -> Result<(), BoxError> {
 /// 1e-2 t_St at kappa = 1e-3) is refused before any work, with the reason.
 pub fn check_compaction_ti(scene: &Scene) -> Result<(), String> {
     let m = &scene.material;
+    if scene.numerics.particle_scheme == ParticleScheme::Overdamped {
+        // Massless particles: no inertia to resolve (the scene refuses ti > 0 with it).
+        return Ok(());
+    }
     let dt = softdyn_packing::COMPACTION_DT_OVER_TM * m.t_m();
     let ti_min = 10.0 * dt;
     if m.ti < ti_min {
@@ -252,6 +258,8 @@ pub enum PresetArg {
     Faithful,
     /// Cheaper numerics whose Delta stays within 2 % of faithful (softdyn_scene::FAST).
     Fast,
+    /// Massless particles (needs --ti 0): overdamped scheme, implicit contacts, dt = 100 t_M.
+    Overdamped,
     /// The scene's own particle_scheme, contact_scheme, dt_over_tm and skin.
     Custom,
 }
@@ -261,6 +269,7 @@ impl From<PresetArg> for Preset {
         match p {
             PresetArg::Faithful => Preset::Faithful,
             PresetArg::Fast => Preset::Fast,
+            PresetArg::Overdamped => Preset::Overdamped,
             PresetArg::Custom => Preset::Custom,
         }
     }
@@ -275,6 +284,8 @@ pub enum ParticleSchemeArg {
     Verlet,
     /// Velocity Verlet with stiffness-scaled inertia (lifts the spins' limit on dt).
     Scaled,
+    /// Massless particles (needs --ti 0): force balance at every step, no inertial limit on dt.
+    Overdamped,
 }
 
 impl From<ParticleSchemeArg> for ParticleScheme {
@@ -283,6 +294,7 @@ impl From<ParticleSchemeArg> for ParticleScheme {
             ParticleSchemeArg::Gear => ParticleScheme::Gear,
             ParticleSchemeArg::Verlet => ParticleScheme::Verlet,
             ParticleSchemeArg::Scaled => ParticleScheme::Scaled,
+            ParticleSchemeArg::Overdamped => ParticleScheme::Overdamped,
         }
     }
 }

@@ -1,0 +1,148 @@
+//! One step of the overdamped (massless) particle scheme (issue 14) beside the `fast` step it
+//! replaces, on the jittered FCC packings of `benches/step.rs` (N = 1000 and 1e4, all modes,
+//! the creep drive: `P = 1`, `tau` ramping to 0.5): the overdamped scheme at `dt = 100 t_M`
+//! (`softdyn_scene::OVERDAMPED`), massless particles, the cell's drag time 1e-3 t_St; `fast`
+//! at `dt = 10 t_M` with `t_i = 0.1`. The overdamped runs print, per step, the Newton
+//! iterations, the conjugate-gradient iterations, the pair evaluations, the share of the
+//! step's wall time spent in the conjugate gradients, and the residual reached.
+//! Results: docs/parts/performance-integrator.md.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use softdyn::cell::{Cell, NeighbourParams};
+use softdyn::contact::{FullModel, Material, Modes, Scheme};
+use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
+use softdyn::scene::{FAST, OVERDAMPED};
+
+const CUTOFF: f64 = 0.25;
+
+/// The jittered FCC packing of `benches/step.rs` (`4 nx ny nz` spheres, packing fraction
+/// 0.575) with the inertial time `ti` (0: massless).
+fn fcc(cells: [usize; 3], seed: u64, skin: f64, ti: f64) -> (Particles, Cell) {
+    let (a_nn, d_min, d_max, jitter) = (1.09, 0.92, 1.08, 0.003);
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let a = a_nn * std::f64::consts::SQRT_2;
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let mut x = Vec::new();
+    for i in 0..cells[0] {
+        for j in 0..cells[1] {
+            for k in 0..cells[2] {
+                for b in &basis {
+                    let site = Vector3::new(i as f64 + b[0], j as f64 + b[1], k as f64 + b[2]);
+                    let jig = Vector3::from_fn(|_, _| rng.random_range(-jitter..=jitter));
+                    x.push((site + Vector3::repeat(0.25)) * a + jig);
+                }
+            }
+        }
+    }
+    let radii = (0..x.len())
+        .map(|_| 0.5 * rng.random_range(d_min..=d_max))
+        .collect();
+    let l = |n: usize| n as f64 * a;
+    let cell = Cell::new(l(cells[0]), l(cells[1]), l(cells[2]), d_max + CUTOFF + skin).unwrap();
+    (Particles::spheres(x, radii, ti), cell)
+}
+
+/// The creep system after `warm` steps with the given scheme, `dt / t_M`, `t_i` and cell time.
+fn creep(
+    material: Material,
+    cells: [usize; 3],
+    scheme: ParticleScheme,
+    dt_over_tm: f64,
+    ti: f64,
+    t_cell: f64,
+    warm: u64,
+) -> System<FullModel> {
+    let skin = FAST.skin;
+    let (p, cell) = fcc(cells, 17, skin, ti);
+    let numerics = Numerics {
+        particle_scheme: scheme,
+        contact_scheme: Scheme::Implicit,
+        dt: dt_over_tm * material.maxwell_time(),
+        neighbours: NeighbourParams::new(CUTOFF, skin).unwrap(),
+        verify_list: false,
+    };
+    let drive = CellDrive {
+        pressure: Some(1.0),
+        shear: Some(ShearStress::Ramp {
+            tau_f: 0.5,
+            beta: 1.0,
+        }),
+        response_time: t_cell,
+    };
+    let model = FullModel::new(material, Modes::ALL).unwrap();
+    let mut s = System::new(model, p, cell, drive, numerics).unwrap();
+    s.run(warm).unwrap();
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let material = Material::reduced(1e-3, 2e-3, 8.0).unwrap();
+    let mut group = c.benchmark_group("overdamped_step");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (n, cells) in [(1000usize, [5, 5, 10]), (10000, [10, 10, 25])] {
+        group.throughput(Throughput::Elements(n as u64));
+        let mut od = pool.install(|| {
+            creep(
+                material,
+                cells,
+                ParticleScheme::Overdamped,
+                OVERDAMPED.dt_over_tm,
+                0.0,
+                1e-3,
+                10,
+            )
+        });
+        let before = od.balance_stats();
+        group.bench_with_input(BenchmarkId::new("overdamped_100tm", n), &n, |b, _| {
+            pool.install(|| b.iter(|| black_box(&mut od).step().unwrap()))
+        });
+        let after = od.balance_stats();
+        let steps = (after.steps - before.steps).max(1) as f64;
+        eprintln!(
+            "overdamped N = {n} ({} pairs): per step {:.2} Newton iterations, {:.1} CG iterations, \
+             {:.2} pair evaluations; CG share of the step {:.1} %; last residual {:.2e} P d^2",
+            od.observables().pairs,
+            (after.total_newton - before.total_newton) as f64 / steps,
+            (after.total_cg - before.total_cg) as f64 / steps,
+            (after.total_evaluations - before.total_evaluations) as f64 / steps,
+            100.0 * (after.cg_seconds - before.cg_seconds)
+                / (after.step_seconds - before.step_seconds),
+            after.residual
+        );
+        let mut fast = pool.install(|| {
+            creep(
+                material,
+                cells,
+                ParticleScheme::Verlet,
+                FAST.dt_over_tm,
+                0.1,
+                0.025,
+                10,
+            )
+        });
+        group.bench_with_input(BenchmarkId::new("fast_10tm", n), &n, |b, _| {
+            pool.install(|| b.iter(|| black_box(&mut fast).step().unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

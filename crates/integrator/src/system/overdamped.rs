@@ -1,0 +1,731 @@
+//! The overdamped (massless) particle scheme, [`ParticleScheme::Overdamped`] (issue 14): the
+//! force balance of every particle at the end of each step, solved by Newton's method whose
+//! linear systems are solved by preconditioned conjugate gradients (`docs/model.md`,
+//! "Overdamped particles").
+//!
+//! Unknowns: the peculiar velocities `v'_i`, the spins `Omega_i` (rotation modelled) and the
+//! driven cell rates `(gamma_dot, epsilon_dot = H_dot / H)`. Given them, the step moves the
+//! particles and the cell over `dt` and advances the pair states (implicitly); the residuals
+//! at `t + dt` are
+//!
+//! - particle `i`: `R_i = F_i + F_ext,i - xi_i v'_i`, torque `T_i - xi_r,i Omega_i`,
+//! - shear: `V (tau(t + dt) - sigma_xy) - xi_c gamma_dot`,
+//! - height: `V (-sigma_yy - P) - xi_c epsilon_dot`,
+//!
+//! with the regularising drags `xi_i = c 3 pi eta d_i`, `xi_r,i = c pi eta d_i^3`
+//! (`c` = [`OVERDAMPED_DRAG`], the one-body Stokes drag and torque times `c`, relative to
+//! the liquid's affine flow) and `xi_c = V P t_cell` (the drive's `response_time`).
+//! Newton: `A dX = R`, `A = sum_pairs B_p^T K_p B_p + diag(xi)`, `B_p` the map from the
+//! unknowns to the pair's relative surface velocity `u = v'_j - v'_i + L l - (R_i Omega_i +
+//! R_j Omega_j) x n` and relative spin, `K_p` its stiffness over the step ([`pair_lin`]).
+
+use super::{ParticleScheme, Slot, System};
+use crate::error::{StepError, StepErrorKind};
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use softdyn_contact::{ContactModel, Modes, PairResponse};
+use std::time::Instant;
+
+/// Regularising drag of the overdamped scheme, relative to the one-body Stokes drag
+/// `3 pi eta d_i` (units `P d t_St`; `d_i` in reduced units, since `3 pi eta = P t_St`) and
+/// torque `pi eta d_i^3`: every particle feels `-xi_i v'_i` with `xi_i = OVERDAMPED_DRAG
+/// 3 pi eta d_i`. It makes the balance non-singular for particles without a load-bearing
+/// pair (rattlers, the loose box of a compaction, the rigid translation of the whole
+/// packing) and biases a pair force by `xi v'`, `1e-3` of `P d^2` at `v' = d / t_St`.
+pub const OVERDAMPED_DRAG: f64 = 1e-3;
+
+/// Tolerance of the force balance (units `P d^2`): a step is accepted when every particle's
+/// force residual `|R_i|` (and torque residual, `P d^3`) is below it and the cell's stress
+/// residuals `|R_c| / V` are below it times `P`. Not met after
+/// [`OVERDAMPED_MAX_ITERATIONS`] Newton iterations, the step fails with
+/// [`StepErrorKind::Balance`] (the state is restored).
+pub const OVERDAMPED_TOLERANCE: f64 = 1e-8;
+
+/// Most Newton iterations of one overdamped step.
+pub const OVERDAMPED_MAX_ITERATIONS: usize = 30;
+
+/// Relative tolerance of the conjugate gradients on each Newton system,
+/// `|r|_2 <= CG_RELATIVE |R|_2` (inexact Newton), or an absolute `|r|_inf` below a tenth of
+/// [`OVERDAMPED_TOLERANCE`].
+const CG_RELATIVE: f64 = 1e-3;
+/// Most conjugate-gradient iterations per Newton system.
+const CG_MAX_ITERATIONS: usize = 2000;
+/// Fixed chunk of the parallel dot products (their partial sums are added in chunk order:
+/// bit-identical whatever the thread count).
+const CHUNK: usize = 1024;
+
+/// What the force balance of the last overdamped step took, and cumulative counts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BalanceStats {
+    /// Newton iterations of the last step (linear solves).
+    pub newton_iterations: usize,
+    /// Conjugate-gradient iterations of the last step (all its Newton systems).
+    pub cg_iterations: usize,
+    /// Largest residual of the last step at acceptance (`P d^2`, see [`OVERDAMPED_TOLERANCE`]).
+    pub residual: f64,
+    /// Steps taken so far with this system (cumulative).
+    pub steps: u64,
+    /// Newton iterations so far (cumulative).
+    pub total_newton: u64,
+    /// Pair evaluations so far (cumulative; at least one per Newton iteration plus one).
+    pub total_evaluations: u64,
+    /// Conjugate-gradient iterations so far (cumulative).
+    pub total_cg: u64,
+    /// Wall time spent in the conjugate gradients so far (seconds; diagnostics only).
+    pub cg_seconds: f64,
+    /// Wall time of the overdamped steps so far (seconds; diagnostics only).
+    pub step_seconds: f64,
+}
+
+/// One pair's response over a step, linearised in the unknowns.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PairLin {
+    /// Whether the pair interacts (else it contributes nothing).
+    active: bool,
+    /// Normal `n`.
+    n: Vector3<f64>,
+    /// `l_y` of the branch (the cell's rates move it by `l_y (gamma_dot, epsilon_dot, 0) dt`).
+    ly: f64,
+    /// `d T / d u_n`: normal force per normal relative velocity over the step.
+    cn: f64,
+    /// Tangential force per tangential relative velocity over the step.
+    ct: f64,
+    /// Rolling torque per relative spin (normal to `n`) over the step.
+    croll: f64,
+    /// Twisting torque per relative spin (about `n`) over the step.
+    ctwist: f64,
+}
+
+/// The pair's stiffness over one step of `dt` in the relative velocities, at its state at the
+/// end of the step (`docs/model.md`, "Overdamped particles"). Normal: with `c = r - R_i -
+/// R_j`, `T = k delta_n`, `s = h + |delta_n|`, `k = E sqrt(d s)`, the implicit gap
+/// `h' = h + dt v_n(h', c')` gives
+/// `c_n = dt (dT/dc + dT/dh dh'/dc)`, `dh'/dc = dt (dv/dc) / (1 - dt dv/dh)` with
+/// `dT/dc = k (1 + |delta_n| / (2 s))`, `dT/dh = -k` (tension) or `-k (1 + |delta_n| / s)`
+/// (compression), `v_n = (T + F_dir) / zeta`, `dzeta/dc = 2 sign(delta_n) zeta / s`,
+/// `dzeta/dh = zeta (2 (1 - sign(delta_n)) / s - 3 / h)`, `dF_dir/dh = -alpha F_dir / h`
+/// (explicit pair update: `dh'/dc = 0`). Tangential: the exact relaxation at rate `k/lambda`
+/// gives `c_t = lambda (1 - exp(-k dt / lambda))` (explicit: `k dt`); rolling and twist
+/// likewise with `k_r` and `a^2 zeta`, `a^2 lambda`. The change of `n` with a transverse
+/// displacement (`T dt / r`, negative in compression) is left out, so that `A` stays
+/// positive definite; Newton's iterations absorb it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pair_lin(
+    r: &PairResponse,
+    l: Vector3<f64>,
+    modes: Modes,
+    alpha: f64,
+    dt: f64,
+    implicit: bool,
+) -> PairLin {
+    let (h, dn, k) = (r.h, r.delta_n, r.k);
+    let s = h + dn.abs();
+    let sigma = if dn >= 0.0 { 1.0 } else { -1.0 };
+    let dt_dc = k * (1.0 + dn.abs() / (2.0 * s));
+    let dt_dh = if dn >= 0.0 {
+        -k
+    } else {
+        -k * (1.0 + dn.abs() / s)
+    };
+    let dhdc = if implicit {
+        let num = k * dn + r.f_dir;
+        let dz_dc = 2.0 * sigma / s;
+        let dz_dh = 2.0 * (1.0 - sigma) / s - 3.0 / h;
+        let dv_dc = (dt_dc - num * dz_dc) / r.zeta;
+        let dv_dh = (dt_dh - alpha * r.f_dir / h - num * dz_dh) / r.zeta;
+        dt * dv_dc / (1.0 - dt * dv_dh)
+    } else {
+        0.0
+    };
+    let cn = (dt * (dt_dc + dt_dh * dhdc)).max(0.0);
+    let relaxed = |c: f64, stiff: f64| {
+        if implicit {
+            -c * (-stiff * dt / c).exp_m1()
+        } else {
+            stiff * dt
+        }
+    };
+    let ct = if modes.sliding {
+        relaxed(r.lambda, k)
+    } else {
+        0.0
+    };
+    let (croll, ctwist) = if modes.rotation {
+        (relaxed(r.w_roll, r.k_r), relaxed(r.w_twist, r.k_r))
+    } else {
+        (0.0, 0.0)
+    };
+    let ok = [cn, ct, croll, ctwist].iter().all(|c| c.is_finite());
+    PairLin {
+        active: ok,
+        n: r.normal,
+        ly: l.y,
+        cn,
+        ct: if ok { ct } else { 0.0 },
+        croll,
+        ctwist,
+    }
+}
+
+/// A vector of unknowns: velocities, spins (empty without rotation), cell rates.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Unknowns {
+    v: Vec<Vector3<f64>>,
+    w: Vec<Vector3<f64>>,
+    c: [f64; 2],
+}
+
+impl Unknowns {
+    fn zeros_like(&mut self, n: usize, rotation: bool) {
+        self.v.clear();
+        self.v.resize(n, Vector3::zeros());
+        self.w.clear();
+        self.w
+            .resize(if rotation { n } else { 0 }, Vector3::zeros());
+        self.c = [0.0; 2];
+    }
+
+    /// `self += a x`.
+    fn axpy(&mut self, a: f64, x: &Unknowns) {
+        self.v
+            .par_iter_mut()
+            .zip(x.v.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(s, x)| *s += x * a);
+        self.w
+            .par_iter_mut()
+            .zip(x.w.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(s, x)| *s += x * a);
+        self.c[0] += a * x.c[0];
+        self.c[1] += a * x.c[1];
+    }
+
+    /// `self = x + b self`.
+    fn xpby(&mut self, x: &Unknowns, b: f64) {
+        self.v
+            .par_iter_mut()
+            .zip(x.v.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(s, x)| *s = x + *s * b);
+        self.w
+            .par_iter_mut()
+            .zip(x.w.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|(s, x)| *s = x + *s * b);
+        self.c[0] = x.c[0] + b * self.c[0];
+        self.c[1] = x.c[1] + b * self.c[1];
+    }
+
+    /// Dot product, in fixed chunks added in order.
+    fn dot(&self, o: &Unknowns) -> f64 {
+        fn part(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
+            let parts: Vec<f64> = a
+                .par_chunks(CHUNK)
+                .zip(b.par_chunks(CHUNK))
+                .map(|(x, y)| x.iter().zip(y).map(|(x, y)| x.dot(y)).sum::<f64>())
+                .collect();
+            parts.iter().sum()
+        }
+        part(&self.v, &o.v) + part(&self.w, &o.w) + self.c[0] * o.c[0] + self.c[1] * o.c[1]
+    }
+
+    fn max_abs(&self) -> f64 {
+        let m = |a: &[Vector3<f64>]| a.iter().fold(0.0f64, |m, x| m.max(x.amax()));
+        m(&self.v)
+            .max(m(&self.w))
+            .max(self.c[0].abs())
+            .max(self.c[1].abs())
+    }
+}
+
+/// Buffers, drag and statistics of the overdamped scheme.
+#[derive(Clone, Debug)]
+pub(crate) struct OverdampedWork {
+    /// Drag factor `c` (default [`OVERDAMPED_DRAG`]).
+    pub(crate) drag: f64,
+    pub(crate) stats: BalanceStats,
+    xi_v: Vec<f64>,
+    xi_w: Vec<f64>,
+    ext: Vec<Vector3<f64>>,
+    x: Unknowns,
+    prev: Unknowns,
+    r: Unknowns,
+    z: Unknowns,
+    p: Unknowns,
+    q: Unknowns,
+    dx: Unknowns,
+    pre_v: Vec<Matrix3<f64>>,
+    pre_w: Vec<Matrix3<f64>>,
+    pre_c: [f64; 2],
+    buf: Vec<(Vector3<f64>, Vector3<f64>)>,
+}
+
+impl Default for OverdampedWork {
+    fn default() -> Self {
+        OverdampedWork {
+            drag: OVERDAMPED_DRAG,
+            stats: BalanceStats::default(),
+            xi_v: Vec::new(),
+            xi_w: Vec::new(),
+            ext: Vec::new(),
+            x: Unknowns::default(),
+            prev: Unknowns::default(),
+            r: Unknowns::default(),
+            z: Unknowns::default(),
+            p: Unknowns::default(),
+            q: Unknowns::default(),
+            dx: Unknowns::default(),
+            pre_v: Vec::new(),
+            pre_w: Vec::new(),
+            pre_c: [0.0; 2],
+            buf: Vec::new(),
+        }
+    }
+}
+
+impl<M: ContactModel> System<M> {
+    /// Sets the regularising drag of the overdamped scheme, relative to the one-body Stokes
+    /// drag ([`OVERDAMPED_DRAG`] by default; must be finite and positive). Not saved in the
+    /// [`Continuation`](crate::Continuation): a run and its resumption use the default unless
+    /// both set it.
+    pub fn set_overdamped_drag(&mut self, factor: f64) -> Result<(), StepError> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(StepError::setup(format!(
+                "overdamped drag factor {factor} must be finite and > 0"
+            )));
+        }
+        self.od.drag = factor;
+        Ok(())
+    }
+
+    /// What the force balance of the overdamped scheme took (last step and cumulative;
+    /// zeros with the inertial schemes).
+    pub fn balance_stats(&self) -> BalanceStats {
+        self.od.stats
+    }
+
+    /// The overdamped step: Newton on the force balance at `t + dt` (module docs).
+    pub(super) fn step_overdamped(&mut self) -> Result<(), StepError> {
+        let started = Instant::now();
+        let mut od = std::mem::take(&mut self.od);
+        let result = self.balance(&mut od);
+        od.stats.step_seconds += started.elapsed().as_secs_f64();
+        self.od = od;
+        result
+    }
+
+    fn balance(&mut self, od: &mut OverdampedWork) -> Result<(), StepError> {
+        debug_assert_eq!(self.numerics.particle_scheme, ParticleScheme::Overdamped);
+        let dt = self.numerics.dt;
+        let t0 = self.time;
+        let n = self.particles.len();
+        let rotation = self.model.modes().rotation;
+        let driven = [self.drive.shear.is_some(), self.drive.pressure.is_some()];
+        let eta = self.model.material().viscosity;
+        let pi = std::f64::consts::PI;
+        od.xi_v.clear();
+        od.xi_w.clear();
+        for &r in &self.particles.radius {
+            let d = 2.0 * r;
+            od.xi_v.push(od.drag * 3.0 * pi * eta * d);
+            od.xi_w.push(od.drag * pi * eta * d * d * d);
+        }
+        od.ext.clear();
+        if let Some(e) = &self.external {
+            od.ext.extend((0..n).map(|i| e.at(t0 + dt, i)));
+        }
+        // Warm start: the last step's velocities, spins and rates.
+        od.x.v.clone_from(&self.particles.velocity);
+        if rotation {
+            od.x.w.clone_from(&self.particles.spin);
+        } else {
+            od.x.w.clear();
+        }
+        od.x.c = [self.cell.gamma_dot(), self.cell.h_dot() / self.cell.h()];
+        let mut have_prev = false;
+        let mut stats = BalanceStats {
+            newton_iterations: 0,
+            cg_iterations: 0,
+            residual: f64::INFINITY,
+            ..od.stats
+        };
+        let result = (|| {
+            for iter in 0..=OVERDAMPED_MAX_ITERATIONS {
+                // Evaluate at od.x, halving the last correction where a pair refuses it.
+                let mut halvings = 0;
+                loop {
+                    stats.total_evaluations += 1;
+                    match self.od_evaluate(&od.x, t0, dt) {
+                        Ok(()) => break,
+                        Err(e) => {
+                            if !have_prev || halvings >= 12 {
+                                return Err(e);
+                            }
+                            halvings += 1;
+                            // x = prev + (x - prev) / 2.
+                            od.dx.clone_from(&od.x);
+                            od.dx.axpy(-1.0, &od.prev);
+                            od.x.clone_from(&od.prev);
+                            od.x.axpy(0.5, &od.dx);
+                        }
+                    }
+                }
+                let (sxy, syy) = self.od_gather();
+                let volume = self.cell.volume();
+                // Residuals.
+                od.r.zeros_like(n, rotation);
+                for i in 0..n {
+                    let f = self.force[i] + od.ext.get(i).copied().unwrap_or_else(Vector3::zeros);
+                    od.r.v[i] = f - od.x.v[i] * od.xi_v[i];
+                    if rotation {
+                        od.r.w[i] = self.torque[i] - od.x.w[i] * od.xi_w[i];
+                    }
+                }
+                let xi_c = volume * self.drive.pressure.unwrap_or(1.0) * self.drive.response_time;
+                if let Some(tau) = self.drive.shear {
+                    od.r.c[0] = volume * tau.at(t0 + dt) - sxy - xi_c * od.x.c[0];
+                }
+                if let Some(p) = self.drive.pressure {
+                    od.r.c[1] = -syy - volume * p - xi_c * od.x.c[1];
+                }
+                let part = {
+                    let m = |a: &[Vector3<f64>]| a.iter().fold(0.0f64, |m, x| m.max(x.amax()));
+                    m(&od.r.v).max(m(&od.r.w))
+                };
+                let norm = part
+                    .max(od.r.c[0].abs() / volume)
+                    .max(od.r.c[1].abs() / volume);
+                stats.residual = norm;
+                if norm <= OVERDAMPED_TOLERANCE {
+                    return Ok(());
+                }
+                if iter == OVERDAMPED_MAX_ITERATIONS || !norm.is_finite() {
+                    return Err(self.fail(
+                        None,
+                        StepErrorKind::Balance {
+                            residual: norm,
+                            tolerance: OVERDAMPED_TOLERANCE,
+                            iterations: iter,
+                        },
+                    ));
+                }
+                // Newton correction.
+                let cg_start = Instant::now();
+                self.od_preconditioner(od, xi_c, driven, rotation);
+                let its = self.od_cg(od, xi_c, driven, rotation);
+                stats.cg_seconds += cg_start.elapsed().as_secs_f64();
+                stats.cg_iterations += its;
+                stats.newton_iterations += 1;
+                od.prev.clone_from(&od.x);
+                have_prev = true;
+                od.x.axpy(1.0, &od.dx);
+            }
+            unreachable!("the loop returns at its last iteration")
+        })();
+        stats.total_newton += stats.newton_iterations as u64;
+        stats.total_cg += stats.cg_iterations as u64;
+        result?;
+        stats.steps += 1;
+        od.stats = stats;
+        self.step += 1;
+        self.finish_pairs(dt);
+        self.check_velocities()?;
+        self.refresh_observables();
+        self.refresh_rates();
+        Ok(())
+    }
+
+    /// Moves the start-of-step state over `dt` with the unknowns `x` and evaluates the pairs.
+    fn od_evaluate(&mut self, x: &Unknowns, t0: f64, dt: f64) -> Result<(), StepError> {
+        if let Some(b) = &self.backup {
+            self.particles.position.clone_from(&b.position);
+            self.cell.clone_from(&b.cell);
+        }
+        self.time = t0;
+        self.particles.velocity.clone_from(&x.v);
+        if !x.w.is_empty() {
+            self.particles.spin.clone_from(&x.w);
+        }
+        let gamma_dot = if self.drive.shear.is_some() {
+            x.c[0]
+        } else {
+            self.cell.gamma_dot()
+        };
+        let eps = if self.drive.pressure.is_some() {
+            x.c[1]
+        } else {
+            self.cell.h_dot() / self.cell.h()
+        };
+        self.set_cell_rates(gamma_dot, eps)?;
+        self.drift(dt, |s, i| s.particles.velocity[i] * dt)?;
+        self.update_list()?;
+        self.time = t0 + dt;
+        self.evaluate_pairs(Some(dt))
+    }
+
+    /// Forces and torques of the evaluated pairs (the CSR gather of the commit, same order),
+    /// and `(sum F_i,x l_y, sum F_i,y l_y)` = `V (sigma_xy, sigma_yy)` (contact part).
+    fn od_gather(&mut self) -> (f64, f64) {
+        let rotation = self.model.modes().rotation;
+        let n = self.particles.len();
+        if self.incidence.start.len() != n + 1 {
+            self.incidence = super::Incidence::new(n, self.list.pairs());
+        }
+        let slots = &self.slots;
+        let inc = &self.incidence;
+        self.force
+            .par_iter_mut()
+            .zip(self.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(128)
+            .for_each(|(p, (f, t))| {
+                let mut fs = Vector3::zeros();
+                let mut ts = Vector3::zeros();
+                for &e in inc.of(p) {
+                    if let Slot::Active(out) = &slots[(e >> 1) as usize] {
+                        if e & 1 == 0 {
+                            fs += out.force_i;
+                            if rotation {
+                                ts += out.torque_i;
+                            }
+                        } else {
+                            fs -= out.force_i;
+                            if rotation {
+                                ts += out.torque_j;
+                            }
+                        }
+                    }
+                }
+                *f = fs;
+                *t = ts;
+            });
+        let (mut sxy, mut syy) = (0.0, 0.0);
+        for slot in slots {
+            if let Slot::Active(out) = slot {
+                sxy += out.force_i.x * out.branch.y;
+                syy += out.force_i.y * out.branch.y;
+            }
+        }
+        (sxy, syy)
+    }
+
+    /// Block-Jacobi preconditioner: per particle the 3x3 blocks of `A` (translation, spin)
+    /// and the cell's diagonal, inverted.
+    fn od_preconditioner(
+        &self,
+        od: &mut OverdampedWork,
+        xi_c: f64,
+        driven: [bool; 2],
+        rotation: bool,
+    ) {
+        let n = self.particles.len();
+        let inc = &self.incidence;
+        let lin = &self.lin;
+        let radius = &self.particles.radius;
+        let (xi_v, xi_w) = (&od.xi_v, &od.xi_w);
+        od.pre_v.resize(n, Matrix3::zeros());
+        od.pre_w
+            .resize(if rotation { n } else { 0 }, Matrix3::zeros());
+        let invert = |m: Matrix3<f64>| {
+            m.try_inverse().unwrap_or_else(|| {
+                Matrix3::from_diagonal(&m.diagonal().map(|x| if x > 0.0 { 1.0 / x } else { 1.0 }))
+            })
+        };
+        od.pre_v
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(128)
+            .for_each(|(p, out)| {
+                let mut b = Matrix3::identity() * xi_v[p];
+                for &e in inc.of(p) {
+                    let lk = &lin[(e >> 1) as usize];
+                    if lk.active {
+                        let nn = lk.n * lk.n.transpose();
+                        b += nn * lk.cn + (Matrix3::identity() - nn) * lk.ct;
+                    }
+                }
+                *out = invert(b);
+            });
+        if rotation {
+            od.pre_w
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(128)
+                .for_each(|(p, out)| {
+                    let mut b = Matrix3::identity() * xi_w[p];
+                    let r2 = radius[p] * radius[p];
+                    for &e in inc.of(p) {
+                        let lk = &lin[(e >> 1) as usize];
+                        if lk.active {
+                            let nn = lk.n * lk.n.transpose();
+                            let perp = Matrix3::identity() - nn;
+                            b += perp * (r2 * lk.ct + lk.croll) + nn * lk.ctwist;
+                        }
+                    }
+                    *out = invert(b);
+                });
+        }
+        let (mut cx, mut cy) = (xi_c, xi_c);
+        for lk in lin.iter().filter(|l| l.active) {
+            let ly2 = lk.ly * lk.ly;
+            let (nx2, ny2) = (lk.n.x * lk.n.x, lk.n.y * lk.n.y);
+            cx += ly2 * (lk.cn * nx2 + lk.ct * (1.0 - nx2));
+            cy += ly2 * (lk.cn * ny2 + lk.ct * (1.0 - ny2));
+        }
+        od.pre_c = [
+            if driven[0] { 1.0 / cx } else { 0.0 },
+            if driven[1] { 1.0 / cy } else { 0.0 },
+        ];
+    }
+
+    /// `z = M^-1 r` (block Jacobi).
+    fn od_precondition(od: &mut OverdampedWork) {
+        let OverdampedWork {
+            r,
+            z,
+            pre_v,
+            pre_w,
+            pre_c,
+            ..
+        } = od;
+        z.v.par_iter_mut()
+            .zip(r.v.par_iter())
+            .zip(pre_v.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|((z, r), m)| *z = m * r);
+        z.w.par_iter_mut()
+            .zip(r.w.par_iter())
+            .zip(pre_w.par_iter())
+            .with_min_len(CHUNK)
+            .for_each(|((z, r), m)| *z = m * r);
+        z.c = [pre_c[0] * r.c[0], pre_c[1] * r.c[1]];
+    }
+
+    /// `q = A p`: per pair `f = K_p B_p p`, then per particle the CSR gather of `B_p^T f`
+    /// in pair order, plus the drags; the cell rows are sums over the pairs in order.
+    fn od_matvec(&self, od: &mut OverdampedWork, xi_c: f64, driven: [bool; 2], rotation: bool) {
+        let OverdampedWork {
+            p,
+            q,
+            buf,
+            xi_v,
+            xi_w,
+            ..
+        } = od;
+        let lin = &self.lin;
+        let radius = &self.particles.radius;
+        let pairs = self.list.pairs();
+        pairs
+            .par_iter()
+            .zip(lin.par_iter())
+            .with_min_len(512)
+            .map(|(id, lk)| {
+                if !lk.active {
+                    return (Vector3::zeros(), Vector3::zeros());
+                }
+                let (i, j) = id.indices();
+                let mut u = p.v[j] - p.v[i] + Vector3::new(p.c[0] * lk.ly, p.c[1] * lk.ly, 0.0);
+                if rotation {
+                    u -= (p.w[i] * radius[i] + p.w[j] * radius[j]).cross(&lk.n);
+                }
+                let un = lk.n.dot(&u);
+                let f = lk.n * (lk.cn * un) + (u - lk.n * un) * lk.ct;
+                let tau = if rotation {
+                    let om = p.w[j] - p.w[i];
+                    let on = lk.n.dot(&om);
+                    lk.n * (lk.ctwist * on) + (om - lk.n * on) * lk.croll
+                } else {
+                    Vector3::zeros()
+                };
+                (f, tau)
+            })
+            .collect_into_vec(buf);
+        let inc = &self.incidence;
+        let buf = &*buf;
+        q.v.resize(p.v.len(), Vector3::zeros());
+        q.w.resize(p.w.len(), Vector3::zeros());
+        q.v.par_iter_mut()
+            .enumerate()
+            .with_min_len(128)
+            .for_each(|(k, out)| {
+                let mut s = p.v[k] * xi_v[k];
+                for &e in inc.of(k) {
+                    let f = buf[(e >> 1) as usize].0;
+                    if e & 1 == 0 {
+                        s -= f;
+                    } else {
+                        s += f;
+                    }
+                }
+                *out = s;
+            });
+        if rotation {
+            q.w.par_iter_mut()
+                .enumerate()
+                .with_min_len(128)
+                .for_each(|(k, out)| {
+                    let mut s = p.w[k] * xi_w[k];
+                    for &e in inc.of(k) {
+                        let pk = (e >> 1) as usize;
+                        let (f, tau) = buf[pk];
+                        let nf = lin[pk].n.cross(&f) * radius[k];
+                        if e & 1 == 0 {
+                            s -= nf + tau;
+                        } else {
+                            s += tau - nf;
+                        }
+                    }
+                    *out = s;
+                });
+        }
+        let (mut cx, mut cy) = (xi_c * p.c[0], xi_c * p.c[1]);
+        for (lk, (f, _)) in lin.iter().zip(buf) {
+            cx += lk.ly * f.x;
+            cy += lk.ly * f.y;
+        }
+        q.c = [
+            if driven[0] { cx } else { 0.0 },
+            if driven[1] { cy } else { 0.0 },
+        ];
+    }
+
+    /// Preconditioned conjugate gradients on `A dx = r` (from `dx = 0`); returns the
+    /// iterations.
+    fn od_cg(
+        &self,
+        od: &mut OverdampedWork,
+        xi_c: f64,
+        driven: [bool; 2],
+        rotation: bool,
+    ) -> usize {
+        let n = self.particles.len();
+        od.dx.zeros_like(n, rotation);
+        od.z.zeros_like(n, rotation);
+        od.q.zeros_like(n, rotation);
+        let b_norm = od.r.dot(&od.r).sqrt();
+        Self::od_precondition(od);
+        od.p.clone_from(&od.z);
+        let mut rz = od.r.dot(&od.z);
+        for it in 1..=CG_MAX_ITERATIONS {
+            self.od_matvec(od, xi_c, driven, rotation);
+            let pq = od.p.dot(&od.q);
+            if pq.is_nan() || pq <= 0.0 {
+                return it;
+            }
+            let alpha = rz / pq;
+            od.dx.axpy(alpha, &od.p);
+            od.r.axpy(-alpha, &od.q);
+            let r_norm = od.r.dot(&od.r).sqrt();
+            if r_norm <= CG_RELATIVE * b_norm || od.r.max_abs() <= 0.1 * OVERDAMPED_TOLERANCE {
+                return it;
+            }
+            Self::od_precondition(od);
+            let rz_new = od.r.dot(&od.z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            od.p.xpby(&od.z, beta);
+        }
+        CG_MAX_ITERATIONS
+    }
+}
