@@ -29,6 +29,6 @@ pub use external::ExternalForces;
 pub use particles::Particles;
 pub use system::{
     BalanceStats, Continuation, EnergyLedger, GearHistory, Numerics, OVERDAMPED_DRAG,
-    OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables, ParticleScheme, StoredPair,
-    System,
+    OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables,
+    ParticleScheme, StoredPair, System,
 };

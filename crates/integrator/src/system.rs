@@ -12,7 +12,8 @@ use softdyn_contact::{ContactError, ContactModel, Kinematics, Modes, PairRespons
 
 mod overdamped;
 pub use overdamped::{
-    BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE,
+    BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS,
+    OVERDAMPED_TOLERANCE,
 };
 use overdamped::{OverdampedWork, PairLin, pair_lin};
 

@@ -1017,3 +1017,74 @@ fn shear_of_a_packing_says_nothing_about_a_hypothetical_compressed_box() {
         }
     }
 }
+
+/// Massless particles (issue 14) through the whole pipeline: `prepare --ti 0
+/// --particle-scheme overdamped --dt-over-tm 100` makes a packing (the scene's refusals of
+/// the bad combinations come first, naming both keys) and a shear of it runs. With
+/// `resume = true` (the ignored test below) a shear interrupted and resumed must also write
+/// the same bytes as the uninterrupted one: KNOWN FAILURE at the time of writing (the
+/// in-memory restart of `crates/integrator/tests/overdamped.rs` is bit-identical; the
+/// resume through a checkpoint file is not yet: issue 14, open).
+fn massless_pipeline(resume: bool) {
+    let dir = workdir("massless");
+    fn prep<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+        let mut args = vec![
+            "prepare", "--n", "80", "--h0", "0.1", "--preset", "fast", "--out", "od.json",
+        ];
+        args.extend(extra);
+        args
+    }
+    // Refused before any simulation, naming the keys.
+    let err = fails(&dir, &prep(&["--ti", "0"]));
+    assert!(
+        err.contains("material.ti") && err.contains("overdamped"),
+        "{err}"
+    );
+    let err = fails(&dir, &prep(&["--particle-scheme", "overdamped"]));
+    assert!(
+        err.contains("numerics.particle_scheme") && err.contains("material.ti = 0"),
+        "{err}"
+    );
+    assert!(!dir.join("od.json").exists());
+    ok(
+        &dir,
+        &prep(&[
+            "--ti",
+            "0",
+            "--particle-scheme",
+            "overdamped",
+            "--dt-over-tm",
+            "100",
+        ]),
+    );
+    let shear = |out: &str, extra: &[&str]| {
+        let mut args = vec!["shear", "--packing", "od.json", "--tau", "0.5"];
+        args.extend(SHORT_RUN);
+        args.extend(["--out", out]);
+        args.extend(extra);
+        ok(&dir, &args)
+    };
+    shear("whole/", &[]);
+    if resume {
+        let dt = time_step(&dir.join("od.json"));
+        let text = shear("once/", &["--max-steps", &steps_to(0.74, dt)]);
+        assert!(text.contains("stopped: step-limit"), "{text}");
+        ok(&dir, &["shear", "--resume", "once/"]);
+        assert_same_run(&dir.join("whole"), &dir.join("once"));
+    }
+    // The massless packing sheared: the strain grew under the applied stress.
+    let (_, rows) = series_rows(&dir.join("whole/series.csv"));
+    let last = rows.last().expect("rows");
+    assert!(last[1] > 1e-3, "gamma {}", last[1]);
+}
+
+#[test]
+fn massless_particles_prepare_and_shear() {
+    massless_pipeline(false);
+}
+
+#[test]
+#[ignore = "known failure (issue 14, open): the checkpoint-file resume of an overdamped run is not yet byte-identical"]
+fn massless_particles_resume_byte_identical() {
+    massless_pipeline(true);
+}

@@ -37,9 +37,17 @@ pub const OVERDAMPED_DRAG: f64 = 1e-3;
 /// Tolerance of the force balance (units `P d^2`): a step is accepted when every particle's
 /// force residual `|R_i|` (and torque residual, `P d^3`) is below it and the cell's stress
 /// residuals `|R_c| / V` are below it times `P`. Not met after
-/// [`OVERDAMPED_MAX_ITERATIONS`] Newton iterations, the step fails with
-/// [`StepErrorKind::Balance`] (the state is restored).
+/// [`OVERDAMPED_MAX_ITERATIONS`] Newton iterations, the step is accepted if the residual is
+/// below [`OVERDAMPED_LOOSE_TOLERANCE`], else it fails with [`StepErrorKind::Balance`] (the
+/// state is restored).
 pub const OVERDAMPED_TOLERANCE: f64 = 1e-8;
+
+/// Residual (units `P d^2`) below which a step whose Newton iterations stalled above
+/// [`OVERDAMPED_TOLERANCE`] is still accepted (and counted in
+/// [`BalanceStats::loose_steps`]): the pair law's force jumps by `F_dir(cutoff)` where a pair
+/// enters the cut-off (`F_conf (cutoff/h0)^-alpha`, 7e-4 at `h0 = 0.1 d`), and a balance
+/// across that jump cannot be met more closely than the jump.
+pub const OVERDAMPED_LOOSE_TOLERANCE: f64 = 1e-3;
 
 /// Most Newton iterations of one overdamped step.
 pub const OVERDAMPED_MAX_ITERATIONS: usize = 30;
@@ -63,6 +71,8 @@ pub struct BalanceStats {
     pub cg_iterations: usize,
     /// Largest residual of the last step at acceptance (`P d^2`, see [`OVERDAMPED_TOLERANCE`]).
     pub residual: f64,
+    /// Steps accepted at [`OVERDAMPED_LOOSE_TOLERANCE`] only (cumulative).
+    pub loose_steps: u64,
     /// Steps taken so far with this system (cumulative).
     pub steps: u64,
     /// Newton iterations so far (cumulative).
@@ -398,6 +408,10 @@ impl<M: ContactModel> System<M> {
                     .max(od.r.c[1].abs() / volume);
                 stats.residual = norm;
                 if norm <= OVERDAMPED_TOLERANCE {
+                    return Ok(());
+                }
+                if iter == OVERDAMPED_MAX_ITERATIONS && norm <= OVERDAMPED_LOOSE_TOLERANCE {
+                    stats.loose_steps += 1;
                     return Ok(());
                 }
                 if iter == OVERDAMPED_MAX_ITERATIONS || !norm.is_finite() {
