@@ -231,6 +231,10 @@ pub struct ShearRun {
     last_checkpoint: Option<f64>,
     /// Simulated time of each ParaView snapshot written, for the `.pvd` collections.
     vtk_times: Vec<f64>,
+    /// Step count whose row, snapshot and checkpoint are already dealt with (the state a
+    /// resumed run starts from was checkpointed after them). Without it a run whose time step
+    /// exceeds `sample_every` (rows lag one per step) wrote its resume state's row twice.
+    outputs_done_step: Option<u64>,
 }
 
 /// File names inside a run folder.
@@ -370,6 +374,7 @@ impl ShearRun {
             tracker: Some(tracker),
             last_checkpoint: None,
             vtk_times: Vec::new(),
+            outputs_done_step: None,
         };
         run.write_record()?;
         Ok(run)
@@ -478,6 +483,7 @@ impl ShearRun {
         while (vtk_times.len() as u64) < vtk_count {
             vtk_times.push(vtk_times.len() as f64 * every);
         }
+        let checkpoint_step = sim.step_count();
         let mut run = ShearRun {
             dir: dir.to_path_buf(),
             scene,
@@ -494,6 +500,8 @@ impl ShearRun {
             tracker,
             last_checkpoint,
             vtk_times,
+            // The checkpoint was written after its state's row and snapshot.
+            outputs_done_step: Some(checkpoint_step),
         };
         run.trim_window();
         Ok(run)
@@ -541,6 +549,32 @@ impl ShearRun {
         let mut bytes = serde_json::to_vec_pretty(&self.record).map_err(|e| io_err(&path, e))?;
         bytes.push(b'\n');
         write_atomic_bytes(&path, &bytes).map_err(|e| io_err(&path, e))
+    }
+
+    /// The row, ParaView snapshot and checkpoint due at the current state (time `t`), in
+    /// that order (a checkpoint so holds the row of its own state).
+    fn outputs_at(&mut self, t: f64, wall_seconds: f64) -> Result<(), ExperimentError> {
+        let sample_t = self.next_sample as f64 * self.protocol.sample_every;
+        if t >= sample_t {
+            self.sample()?;
+        }
+        if let Some(every) = self.protocol.vtk_every
+            && t >= self.next_vtk
+        {
+            self.write_vtk()?;
+            self.next_vtk += every;
+        }
+        if t >= self.next_checkpoint {
+            self.next_checkpoint += self.protocol.checkpoint_every;
+            self.record.time = t;
+            self.record.strain = self.sim.cell().strain();
+            self.record.steps = self.sim.step_count();
+            self.record.rows = self.next_sample;
+            self.record.wall_seconds = wall_seconds;
+            self.checkpoint()?;
+            self.write_record()?;
+        }
+        Ok(())
     }
 
     fn sample(&mut self) -> Result<(), ExperimentError> {
@@ -641,25 +675,10 @@ impl ShearRun {
         let mut next_progress = self.sim.time();
         let reason = loop {
             let t = self.sim.time();
-            let sample_t = self.next_sample as f64 * self.protocol.sample_every;
-            if t >= sample_t {
-                self.sample()?;
-            }
-            if let Some(every) = self.protocol.vtk_every
-                && t >= self.next_vtk
-            {
-                self.write_vtk()?;
-                self.next_vtk += every;
-            }
-            if t >= self.next_checkpoint {
-                self.next_checkpoint += self.protocol.checkpoint_every;
-                self.record.time = t;
-                self.record.strain = self.sim.cell().strain();
-                self.record.steps = self.sim.step_count();
-                self.record.rows = self.next_sample;
-                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
-                self.checkpoint()?;
-                self.write_record()?;
+            let step = self.sim.step_count();
+            if self.outputs_done_step != Some(step) {
+                self.outputs_at(t, wall_before + start.elapsed().as_secs_f64())?;
+                self.outputs_done_step = Some(step);
             }
             if t >= next_progress {
                 progress(&ShearProgress {

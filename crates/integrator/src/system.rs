@@ -382,6 +382,24 @@ pub struct Continuation {
     pub contact_stress: Matrix3<f64>,
     /// Energy ledger.
     pub ledger: EnergyLedger,
+    /// The kick inertia of [`ParticleScheme::Scaled`] at the current state (`None` for the
+    /// other schemes): computed from the pair responses of the last step's update, which an
+    /// evaluation at the saved state reproduces only to round-off, so a bit-exact restart
+    /// takes it from here.
+    #[serde(default)]
+    pub kick: Option<KickInertia>,
+}
+
+/// The masses and moments of inertia of [`ParticleScheme::Scaled`]'s kicks (`m`, `J` of each
+/// particle, in units of the particles' own, and the cell's kick mass), saved for a restart.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KickInertia {
+    /// Per particle, the mass of its kicks, `max(m, dt^2 S_m / THETA_T^2)`.
+    pub mass: Vec<f64>,
+    /// Per particle, the moment of inertia of its kicks, `max(J, dt^2 S_J / THETA^2)`.
+    pub inertia: Vec<f64>,
+    /// The cell's mass in its kicks, `max(M, dt^2 S_cell / THETA^2)`.
+    pub cell_mass: f64,
 }
 
 fn finite3(v: &Vector3<f64>) -> bool {
@@ -563,6 +581,18 @@ impl<M: ContactModel> System<M> {
             system.gear = c.gear;
             system.contact_stress = c.contact_stress;
             system.ledger = c.ledger;
+            if let Some(k) = c.kick
+                && system.numerics.particle_scheme == ParticleScheme::Scaled
+            {
+                if k.mass.len() != n || k.inertia.len() != n {
+                    return Err(StepError::setup(format!(
+                        "continuation kick inertia does not match the {n} particles"
+                    )));
+                }
+                system.kick_mass = k.mass;
+                system.kick_inertia = k.inertia;
+                system.kick_cell_mass = k.cell_mass;
+            }
         } else if system.numerics.particle_scheme != ParticleScheme::Overdamped {
             // The Gear history starts from the accelerations at the initial state,
             // `a = F/m - L v'` (what the corrector stores), `dOmega/dt = T/J`.
@@ -758,6 +788,13 @@ impl<M: ContactModel> System<M> {
             gear: self.gear.clone(),
             contact_stress: self.contact_stress,
             ledger: self.ledger,
+            kick: (self.numerics.particle_scheme == ParticleScheme::Scaled
+                && !self.kick_mass.is_empty())
+            .then(|| KickInertia {
+                mass: self.kick_mass.clone(),
+                inertia: self.kick_inertia.clone(),
+                cell_mass: self.kick_cell_mass,
+            }),
         }
     }
 
@@ -807,6 +844,14 @@ impl<M: ContactModel> System<M> {
         let implicit = scheme == Scheme::Implicit;
         let failed = std::sync::atomic::AtomicBool::new(false);
         let this = &*self;
+        // The overdamped scheme's Newton iterates of one step share one pair network: a pair
+        // is in the cut-off by its separation at the step's start (the backup), not at the
+        // iterate, so that the residual it solves is smooth (the pair forces jump where a gap
+        // crosses the cut-off: Newton stalled at ~1e-3 P d^2 in loose boxes).
+        let start = match (overdamped, dt) {
+            (true, Some(_)) => this.backup.as_deref().map(|b| (&b.position, &b.cell)),
+            _ => None,
+        };
         this.list
             .pairs()
             .par_iter()
@@ -825,7 +870,15 @@ impl<M: ContactModel> System<M> {
                 if overdamped {
                     *lin_k = PairLin::default();
                 }
-                if !model.in_cutoff(&kin) {
+                let inside = match start {
+                    Some((position, cell)) => model.material().within_cutoff(
+                        cell.min_image(&position[i], &position[j]).l.norm(),
+                        kin.radius_i,
+                        kin.radius_j,
+                    ),
+                    None => model.in_cutoff(&kin),
+                };
+                if !inside {
                     *next_state = None;
                     return match state {
                         Some(t) => match model.evaluate(&t.state, &kin) {
@@ -864,7 +917,11 @@ impl<M: ContactModel> System<M> {
                                 step_dt,
                             );
                         }
-                        if let (true, Some(dt)) = (overdamped, dt) {
+                        // A pair entering the cut-off starts undeflected (`new_state`): its
+                        // force this step does not depend on the unknowns, and it adds nothing
+                        // to the Newton matrix (its stiffness there stalled Newton to linear
+                        // convergence wherever pairs entered, as in a compaction).
+                        if let (true, Some(dt), Some(_)) = (overdamped, dt, state) {
                             *lin_k = pair_lin(&r, l, modes, alpha, dt, implicit);
                         }
                         *next_state = Some(next);

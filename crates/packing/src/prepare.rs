@@ -118,11 +118,25 @@ fn converged(p: &Progress, scene: &Scene) -> bool {
         && p.height_rate < t.max_height_rate
 }
 
-/// Sets the compaction's drag on the system.
+/// Regularising drag of massless particles during the compaction, relative to the one-body
+/// Stokes drag (`System::set_overdamped_drag`; the shear and the relaxation keep
+/// `OVERDAMPED_DRAG` = 1e-3). In the loose box the network cannot hold a compressed chain
+/// sideways: the turn of a pair's normal (force `T dt / r` per velocity, about 1e-2 P d^2
+/// t_St / d) outweighs the drag 1e-3, the Newton matrix leaves it out, and Newton stalled
+/// (the first N = 80 compaction retried its step down to 0.2 t_M). The one-body Stokes drag
+/// itself holds it; the compaction's path to the packing is not physics anyway.
+pub const COMPACTION_OVERDAMPED_DRAG: f64 = 1.0;
+
+/// Sets the compaction's drags on the system (the velocity damping of inertial particles,
+/// the regularising drag of massless ones).
 fn set_damping(sim: &mut Simulation, rate: f64) {
     let _ = match sim {
-        Simulation::Normal(s) => s.set_velocity_damping(rate),
-        Simulation::Full(s) => s.set_velocity_damping(rate),
+        Simulation::Normal(s) => s
+            .set_velocity_damping(rate)
+            .and_then(|()| s.set_overdamped_drag(COMPACTION_OVERDAMPED_DRAG)),
+        Simulation::Full(s) => s
+            .set_velocity_damping(rate)
+            .and_then(|()| s.set_overdamped_drag(COMPACTION_OVERDAMPED_DRAG)),
     };
 }
 

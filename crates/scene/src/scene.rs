@@ -26,6 +26,11 @@ pub const MAX_PACKING_FRACTION: f64 = 0.66;
 /// [`Scene::prepare_warnings`] accepts without a remark.
 pub const MAX_CELL_ELONGATION: f64 = 1.25;
 
+/// Largest `numerics.dt_over_tm` accepted for the overdamped particle scheme with the explicit
+/// contact update (the paper's `dt = t_M / 5` is well inside it; the implicit update has no
+/// such bound).
+pub const OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM: f64 = 1.0;
+
 /// A complete simulation scene: material, modes, system size, numerics and protocols.
 ///
 /// Every key has a default ([`Default`]) equal to the paper's Table II (and its Fig. 2b/3 value
@@ -844,6 +849,24 @@ impl Scene {
                      (--particle-scheme overdamped, or --preset overdamped), got \"{}\": the \
                      inertial schemes divide by the mass",
                     format!("{:?}", n.particle_scheme).to_lowercase()
+                ),
+            ));
+        }
+        // Massless particles have no inertial limit; what bounds their step is the explicit
+        // gap update (N = 200 at 100 t_M: a gap overshot zero within six steps).
+        if overdamped
+            && n.contact_scheme == ContactScheme::Explicit
+            && n.dt_over_tm > OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM
+        {
+            return Err(ValidationError::new(
+                "numerics.contact_scheme",
+                format!(
+                    "= \"explicit\" with numerics.particle_scheme = \"overdamped\" is stable up \
+                     to numerics.dt_over_tm = {} only, got {}: set numerics.contact_scheme = \
+                     \"implicit\" (--contact-scheme implicit, or --preset overdamped), the point \
+                     of massless particles being the large step",
+                    num(OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM),
+                    num(n.dt_over_tm)
                 ),
             ));
         }

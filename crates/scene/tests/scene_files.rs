@@ -474,8 +474,25 @@ fn massless_particles_need_the_overdamped_scheme_and_back() {
         dt_over_tm: Some(100.0),
         ..Overrides::default()
     };
+    // The default scene's explicit gap update cannot take that step: refused, naming the key.
+    let e = o.apply(&Scene::default()).unwrap_err().to_string();
+    assert!(
+        e.contains("numerics.contact_scheme") && e.contains("implicit"),
+        "{e}"
+    );
+    let o = Overrides {
+        contact_scheme: Some(ContactScheme::Implicit),
+        ..o
+    };
     let d = o.apply(&Scene::default()).unwrap();
     assert_eq!(d.material.ti, 0.0);
+    // At the paper's t_M / 5 the explicit update is accepted.
+    let o = Overrides {
+        contact_scheme: Some(ContactScheme::Explicit),
+        dt_over_tm: Some(0.2),
+        ..o
+    };
+    o.apply(&Scene::default()).unwrap();
     let bad = Overrides {
         ti: Some(0.0),
         ..Overrides::default()

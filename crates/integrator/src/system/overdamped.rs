@@ -73,6 +73,9 @@ pub struct BalanceStats {
     pub residual: f64,
     /// Steps accepted at [`OVERDAMPED_LOOSE_TOLERANCE`] only (cumulative).
     pub loose_steps: u64,
+    /// Steps whose warm start failed (a pair driven through contact) and that were solved
+    /// again from rest relative to the affine flow (cumulative).
+    pub cold_starts: u64,
     /// Steps taken so far with this system (cumulative).
     pub steps: u64,
     /// Newton iterations so far (cumulative).
@@ -369,7 +372,17 @@ impl<M: ContactModel> System<M> {
                     match self.od_evaluate(&od.x, t0, dt) {
                         Ok(()) => break,
                         Err(e) => {
-                            if !have_prev || halvings >= 12 {
+                            if !have_prev && halvings == 0 {
+                                // The warm start (the last step's rates) drove a pair through
+                                // contact: start again from rest relative to the affine flow.
+                                stats.cold_starts += 1;
+                                od.x.zeros_like(n, rotation);
+                                od.prev.clone_from(&od.x);
+                                have_prev = true;
+                                halvings = 1;
+                                continue;
+                            }
+                            if halvings >= 12 {
                                 return Err(e);
                             }
                             halvings += 1;
