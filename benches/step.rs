@@ -126,6 +126,7 @@ fn particle_scheme(s: softdyn::scene::ParticleScheme) -> ParticleScheme {
         softdyn::scene::ParticleScheme::Gear => ParticleScheme::Gear,
         softdyn::scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
         softdyn::scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
+        softdyn::scene::ParticleScheme::Overdamped => ParticleScheme::Overdamped,
     }
 }
 

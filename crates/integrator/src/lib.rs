@@ -28,6 +28,7 @@ pub use error::{StepError, StepErrorKind};
 pub use external::ExternalForces;
 pub use particles::Particles;
 pub use system::{
-    Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, Observables, ParticleScheme,
-    StoredPair, System,
+    BalanceStats, Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, OVERDAMPED_DRAG,
+    OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables,
+    ParticleScheme, StoredPair, System,
 };

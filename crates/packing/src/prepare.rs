@@ -34,9 +34,27 @@ pub const COMPACTION_MAX_DT_OVER_TM: f64 = 60.0;
 
 /// The compaction's time step over `t_M` for a scene: `t_i / 10` (the particles' inertia
 /// resolved), between [`COMPACTION_DT_OVER_TM`] and [`COMPACTION_MAX_DT_OVER_TM`].
+///
+/// Massless particles (the overdamped scheme, `t_i = 0`) have no inertial limit: their
+/// compaction steps at the scene's own `dt_over_tm`, at most
+/// [`COMPACTION_MAX_OVERDAMPED_DT_OVER_TM`].
 pub fn compaction_dt_over_tm(scene: &Scene) -> f64 {
+    if is_overdamped(scene) {
+        return scene
+            .numerics
+            .dt_over_tm
+            .min(COMPACTION_MAX_OVERDAMPED_DT_OVER_TM);
+    }
     (0.1 * scene.material.ti / scene.material.t_m())
         .clamp(COMPACTION_DT_OVER_TM, COMPACTION_MAX_DT_OVER_TM)
+}
+
+/// Largest time step of the compaction of massless particles over `t_M`.
+pub const COMPACTION_MAX_OVERDAMPED_DT_OVER_TM: f64 = 100.0;
+
+/// Whether the scene's particles are massless (the overdamped scheme).
+fn is_overdamped(scene: &Scene) -> bool {
+    scene.numerics.particle_scheme == ParticleScheme::Overdamped
 }
 /// Rate of the artificial drag on the particles during the compaction, in `1/t_St`
 /// (`System::set_velocity_damping`): it removes the kinetic energy that the large step leaves in
@@ -100,11 +118,25 @@ fn converged(p: &Progress, scene: &Scene) -> bool {
         && p.height_rate < t.max_height_rate
 }
 
-/// Sets the compaction's drag on the system.
+/// Regularising drag of massless particles during the compaction, relative to the one-body
+/// Stokes drag (`System::set_overdamped_drag`; the shear and the relaxation keep
+/// `OVERDAMPED_DRAG` = 1e-3). In the loose box the network cannot hold a compressed chain
+/// sideways: the turn of a pair's normal (force `T dt / r` per velocity, about 1e-2 P d^2
+/// t_St / d) outweighs the drag 1e-3, the Newton matrix leaves it out, and Newton stalled
+/// (the first N = 80 compaction retried its step down to 0.2 t_M). The one-body Stokes drag
+/// itself holds it; the compaction's path to the packing is not physics anyway.
+pub const COMPACTION_OVERDAMPED_DRAG: f64 = 1.0;
+
+/// Sets the compaction's drags on the system (the velocity damping of inertial particles,
+/// the regularising drag of massless ones).
 fn set_damping(sim: &mut Simulation, rate: f64) {
     let _ = match sim {
-        Simulation::Normal(s) => s.set_velocity_damping(rate),
-        Simulation::Full(s) => s.set_velocity_damping(rate),
+        Simulation::Normal(s) => s
+            .set_velocity_damping(rate)
+            .and_then(|()| s.set_overdamped_drag(COMPACTION_OVERDAMPED_DRAG)),
+        Simulation::Full(s) => s
+            .set_velocity_damping(rate)
+            .and_then(|()| s.set_overdamped_drag(COMPACTION_OVERDAMPED_DRAG)),
     };
 }
 
@@ -116,7 +148,11 @@ fn compaction_scene(scene: &Scene, dt_over_tm: f64) -> Scene {
         rotation: false,
     };
     s.numerics.preset = Preset::Custom;
-    s.numerics.particle_scheme = ParticleScheme::Scaled;
+    // Massless particles keep the overdamped scheme (the cell drive's t_cell = 1 is then the
+    // drag time of the cell: the loose box closes at a rate of about 1/t_St too).
+    if !is_overdamped(scene) {
+        s.numerics.particle_scheme = ParticleScheme::Scaled;
+    }
     s.numerics.contact_scheme = ContactScheme::Implicit;
     s.numerics.dt_over_tm = dt_over_tm;
     s

@@ -39,10 +39,13 @@ mod snapshot;
 pub use atomic::{write_atomic_bytes, write_atomic_with};
 pub use error::{Position, SceneError, StateError, ValidationError};
 pub use overrides::Overrides;
-pub use preset::{ContactScheme, FAITHFUL, FAST, NumericsPreset, ParticleScheme, Preset};
+pub use preset::{
+    ContactScheme, FAITHFUL, FAST, NumericsPreset, OVERDAMPED, ParticleScheme, Preset,
+};
 pub use scene::{
-    MAX_CELL_ELONGATION, MAX_PACKING_FRACTION, Material, Modes, Numerics, Prepare, Protocol,
-    SCENE_FORMAT_VERSION, Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,
+    MAX_CELL_ELONGATION, MAX_PACKING_FRACTION, Material, Modes, Numerics,
+    OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM, Prepare, Protocol, SCENE_FORMAT_VERSION, Scene,
+    SizeDistribution, System, TYPICAL_PACKING_FRACTION,
 };
 pub use snapshot::{
     CellRecord, PairRecord, ParticleRecord, ProgressRecord, SOFTDYN_VERSION, STATE_FORMAT,

@@ -26,6 +26,11 @@ pub const MAX_PACKING_FRACTION: f64 = 0.66;
 /// [`Scene::prepare_warnings`] accepts without a remark.
 pub const MAX_CELL_ELONGATION: f64 = 1.25;
 
+/// Largest `numerics.dt_over_tm` accepted for the overdamped particle scheme with the explicit
+/// contact update (the paper's `dt = t_M / 5` is well inside it; the implicit update has no
+/// such bound).
+pub const OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM: f64 = 1.0;
+
 /// A complete simulation scene: material, modes, system size, numerics and protocols.
 ///
 /// Every key has a default ([`Default`]) equal to the paper's Table II (and its Fig. 2b/3 value
@@ -76,7 +81,9 @@ pub struct Material {
     /// Exponent `alpha` of the steric repulsion `(h / h0)^(-alpha)`; paper: `8`.
     pub alpha: f64,
     /// Inertial time over Stokes time, `t_i / t_St`; the mass of a particle of diameter `d` is
-    /// `m = (t_i / t_St)^2` in reduced units; paper: `0.1`.
+    /// `m = (t_i / t_St)^2` in reduced units; paper: `0.1`. `0` (massless particles: bubbles,
+    /// droplets, the paper's Table I) needs `numerics.particle_scheme = "overdamped"`, which
+    /// needs it.
     pub ti: f64,
     /// Distribution of the particle diameters (the paper does not state its own).
     pub size_distribution: SizeDistribution,
@@ -667,9 +674,9 @@ impl Scene {
         interval(
             "material.ti",
             m.ti,
-            Open(0.0),
+            Closed(0.0),
             Closed(1.0),
-            "the model needs t_i <= t_St, viscous dynamics; paper: 0.1",
+            "the model needs t_i <= t_St, viscous dynamics (0: massless particles); paper: 0.1",
         )?;
         match m.size_distribution {
             SizeDistribution::Monodisperse => {}
@@ -822,8 +829,49 @@ impl Scene {
                 ),
             ));
         }
+        let overdamped = n.particle_scheme == ParticleScheme::Overdamped;
+        if overdamped && m.ti != 0.0 {
+            return Err(ValidationError::new(
+                "numerics.particle_scheme",
+                format!(
+                    "= \"overdamped\" models massless particles and needs material.ti = 0, got \
+                     material.ti = {}: set material.ti = 0 (--ti 0), or choose an inertial \
+                     particle scheme (gear, verlet, scaled; the presets faithful, fast)",
+                    num(m.ti)
+                ),
+            ));
+        }
+        if !overdamped && m.ti == 0.0 {
+            return Err(ValidationError::new(
+                "material.ti",
+                format!(
+                    "= 0 (massless particles) needs numerics.particle_scheme = \"overdamped\" \
+                     (--particle-scheme overdamped, or --preset overdamped), got \"{}\": the \
+                     inertial schemes divide by the mass",
+                    format!("{:?}", n.particle_scheme).to_lowercase()
+                ),
+            ));
+        }
+        // Massless particles have no inertial limit; what bounds their step is the explicit
+        // gap update (N = 200 at 100 t_M: a gap overshot zero within six steps).
+        if overdamped
+            && n.contact_scheme == ContactScheme::Explicit
+            && n.dt_over_tm > OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM
+        {
+            return Err(ValidationError::new(
+                "numerics.contact_scheme",
+                format!(
+                    "= \"explicit\" with numerics.particle_scheme = \"overdamped\" is stable up \
+                     to numerics.dt_over_tm = {} only, got {}: set numerics.contact_scheme = \
+                     \"implicit\" (--contact-scheme implicit, or --preset overdamped), the point \
+                     of massless particles being the large step",
+                    num(OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM),
+                    num(n.dt_over_tm)
+                ),
+            ));
+        }
         let dt = self.dt();
-        if dt > 0.1 * m.ti {
+        if !overdamped && dt > 0.1 * m.ti {
             return Err(ValidationError::new(
                 "numerics.dt_over_tm",
                 format!(
