@@ -241,3 +241,27 @@ fn inertial_schemes_refuse_massless_particles() {
         assert!(e.to_string().contains("overdamped"), "{e}");
     }
 }
+
+/// The regularising drag (`OVERDAMPED_DRAG`, 1e-3 of the one-body Stokes drag) barely moves
+/// the creep: 100 steps of the 108-sphere creep packing (1.06 t_St at 100 t_M, the stress
+/// ramping up) give a strain within 1e-4 (relative) of the run with a drag ten times smaller.
+#[test]
+#[ignore = "release-mode physics test: cargo test --release -- --ignored"]
+fn the_regularising_drag_changes_the_creep_by_little() {
+    let m = material(1e-3, 1e-2);
+    let strain = |drag: f64| {
+        let mut s = packed(FullModel::new(m, Modes::ALL).unwrap(), 100.0);
+        s.set_overdamped_drag(drag).unwrap();
+        for _ in 0..100 {
+            s.step().unwrap();
+        }
+        s.observables().strain
+    };
+    let default = strain(softdyn_integrator::OVERDAMPED_DRAG);
+    let smaller = strain(0.1 * softdyn_integrator::OVERDAMPED_DRAG);
+    let rel = (default - smaller).abs() / smaller.abs();
+    eprintln!("strain at 1.06 t_St: drag 1e-3 {default:e}, 1e-4 {smaller:e}: {rel:.2e}");
+    assert!(smaller > 0.0);
+    // Measured 4.1e-6; the bound stated in docs/accuracy.md.
+    assert!(rel < 1e-4, "the drag moves the strain by {rel:e}");
+}
