@@ -2,7 +2,7 @@
 //! replaces, on the jittered FCC packings of `benches/step.rs` (N = 1000 and 1e4, all modes,
 //! the creep drive: `P = 1`, `tau` ramping to 0.5): the overdamped scheme at `dt = 100 t_M`
 //! (`softdyn_scene::OVERDAMPED`), massless particles, the cell's drag time 1e-3 t_St; `fast`
-//! at `dt = 10 t_M` with `t_i = 0.1`. The overdamped runs print, per step, the Newton
+//! at its preset step (`softdyn_scene::FAST`) with `t_i = 0.1`. The overdamped runs print, per step, the Newton
 //! iterations, the conjugate-gradient iterations, the pair evaluations, the share of the
 //! step's wall time spent in the conjugate gradients, and the residual reached.
 //! Results: docs/parts/performance-integrator.md.
@@ -16,6 +16,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use softdyn::cell::{Cell, NeighbourParams};
 use softdyn::contact::{FullModel, Material, Modes, Scheme};
+use softdyn::experiment::particle_scheme;
 use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
 use softdyn::scene::{FAST, OVERDAMPED};
 
@@ -130,14 +131,14 @@ fn bench(c: &mut Criterion) {
             creep(
                 material,
                 cells,
-                ParticleScheme::Verlet,
+                particle_scheme(FAST.particle_scheme),
                 FAST.dt_over_tm,
                 0.1,
                 0.025,
                 10,
             )
         });
-        group.bench_with_input(BenchmarkId::new("fast_10tm", n), &n, |b, _| {
+        group.bench_with_input(BenchmarkId::new("fast", n), &n, |b, _| {
             pool.install(|| b.iter(|| black_box(&mut fast).step().unwrap()))
         });
     }

@@ -26,6 +26,7 @@ use softdyn::cell::{Cell, NeighbourParams};
 use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Scheme};
 use softdyn::experiment::Simulation;
 use softdyn::experiment::separation::SeparationTracker;
+use softdyn::experiment::{contact_scheme, particle_scheme};
 use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
 use softdyn::scene::{FAST, TrackedPairRecord};
 
@@ -118,24 +119,6 @@ fn bench_model<M: ContactModel>(c: &mut Criterion, name: &str, model: M) {
         }
     }
     group.finish();
-}
-
-/// The integrator's particle scheme for a scene's (the mapping of `softdyn_experiment`).
-fn particle_scheme(s: softdyn::scene::ParticleScheme) -> ParticleScheme {
-    match s {
-        softdyn::scene::ParticleScheme::Gear => ParticleScheme::Gear,
-        softdyn::scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
-        softdyn::scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
-        softdyn::scene::ParticleScheme::Overdamped => ParticleScheme::Overdamped,
-    }
-}
-
-/// The integrator's contact scheme for a scene's.
-fn contact_scheme(s: softdyn::scene::ContactScheme) -> Scheme {
-    match s {
-        softdyn::scene::ContactScheme::Explicit => Scheme::Explicit,
-        softdyn::scene::ContactScheme::Implicit => Scheme::Implicit,
-    }
 }
 
 /// The `fast` preset's numerics (`softdyn_scene::FAST`: its particle and contact schemes, its
@@ -278,9 +261,10 @@ fn creep_system<M: ContactModel>(
 
 /// One step of the creep experiment (issue 5): N = 1000, all modes, the cell driven at constant
 /// `P` and a shear stress ramping to `tau = 0.5`, with the paper's numerics, the `fast` preset
-/// (`softdyn_scene::FAST`), plain Verlet with implicit contacts at `dt = 10 t_M` (the `fast`
-/// preset before issue 12) and the stiffness-scaled Verlet (`scaled`, implicit contacts) at 20
-/// and 30 t_M, 1 thread. A step's cost over its `dt` gives the cost per t_St.
+/// (`softdyn_scene::FAST`: since issue 12 the same as `scaled_20tm`), plain Verlet with
+/// implicit contacts at `dt = 10 t_M` (the `fast` preset before issue 12) and the
+/// stiffness-scaled Verlet (`scaled`, implicit contacts) at 20 and 30 t_M, 1 thread. A step's
+/// cost over its `dt` gives the cost per t_St.
 fn bench_shear(c: &mut Criterion, material: Material) {
     let mut group = c.benchmark_group("shear_step_all_modes");
     group.sample_size(10);

@@ -19,4 +19,7 @@ mod state;
 pub mod vtk;
 
 pub use error::ExperimentError;
-pub use simulation::{AnyPair, CELL_TIME_OVER_TI, Simulation, drive, material, modes, numerics};
+pub use simulation::{
+    AnyPair, CELL_TIME_OVER_TI, Simulation, contact_scheme, drive, material, modes, numerics,
+    particle_scheme,
+};

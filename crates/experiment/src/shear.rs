@@ -171,6 +171,80 @@ pub struct RunRecord {
     /// How the run failed (`None` unless a step failed: absent from `run.json` then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure: Option<RunFailure>,
+    /// What the force balance took, with the overdamped particle scheme (`None`, absent from
+    /// `run.json`, with the inertial schemes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub balance: Option<BalanceRecord>,
+}
+
+/// What the overdamped scheme's force balance took over a run, all its sessions up to the
+/// state of the record (`docs/model.md`, "Overdamped particles"): the counts a cost per step
+/// is made of.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BalanceRecord {
+    /// Overdamped steps taken.
+    pub steps: u64,
+    /// Newton iterations (one linear solve each).
+    pub newton_iterations: u64,
+    /// Evaluations of all pairs (at least one per Newton iteration plus one per step).
+    pub pair_evaluations: u64,
+    /// Conjugate-gradient iterations (one matrix-vector product each).
+    pub cg_iterations: u64,
+    /// Steps accepted at the loose tolerance only
+    /// ([`softdyn_integrator::OVERDAMPED_LOOSE_TOLERANCE`]).
+    pub loose_steps: u64,
+    /// Steps whose warm start failed and that were solved again from rest.
+    pub cold_starts: u64,
+    /// Wall seconds spent in the conjugate gradients.
+    pub cg_seconds: f64,
+    /// Wall seconds of the overdamped steps.
+    pub step_seconds: f64,
+}
+
+impl BalanceRecord {
+    /// The counts as numbers, in field order (a checkpoint's `progress.extra[2..8]`; the
+    /// seconds stay out, so that a checkpoint holds only what the simulation determines).
+    fn to_extra(self) -> [f64; 6] {
+        [
+            self.steps as f64,
+            self.newton_iterations as f64,
+            self.pair_evaluations as f64,
+            self.cg_iterations as f64,
+            self.loose_steps as f64,
+            self.cold_starts as f64,
+        ]
+    }
+
+    /// The counts from [`BalanceRecord::to_extra`]'s numbers (`None` unless there are 6) and
+    /// the seconds of `seconds` (`run.json`'s, which count all sessions, as its wall time).
+    fn from_extra(x: &[f64], seconds: Option<BalanceRecord>) -> Option<BalanceRecord> {
+        let x: &[f64; 6] = x.try_into().ok()?;
+        let seconds = seconds.unwrap_or_default();
+        Some(BalanceRecord {
+            steps: x[0] as u64,
+            newton_iterations: x[1] as u64,
+            pair_evaluations: x[2] as u64,
+            cg_iterations: x[3] as u64,
+            loose_steps: x[4] as u64,
+            cold_starts: x[5] as u64,
+            cg_seconds: seconds.cg_seconds,
+            step_seconds: seconds.step_seconds,
+        })
+    }
+
+    /// `self` plus the counts `s` of one session.
+    fn plus(self, s: &softdyn_integrator::BalanceStats) -> BalanceRecord {
+        BalanceRecord {
+            steps: self.steps + s.steps,
+            newton_iterations: self.newton_iterations + s.total_newton,
+            pair_evaluations: self.pair_evaluations + s.total_evaluations,
+            cg_iterations: self.cg_iterations + s.total_cg,
+            loose_steps: self.loose_steps + s.loose_steps,
+            cold_starts: self.cold_starts + s.cold_starts,
+            cg_seconds: self.cg_seconds + s.cg_seconds,
+            step_seconds: self.step_seconds + s.step_seconds,
+        }
+    }
 }
 
 /// A step that failed, as `run.json` records it. The run cannot be resumed as it is: from its
@@ -235,6 +309,8 @@ pub struct ShearRun {
     /// resumed run starts from was checkpointed after them). Without it a run whose time step
     /// exceeds `sample_every` (rows lag one per step) wrote its resume state's row twice.
     outputs_done_step: Option<u64>,
+    /// The force-balance counts of the sessions before this one (from `run.json`).
+    balance_before: Option<BalanceRecord>,
 }
 
 /// File names inside a run folder.
@@ -357,6 +433,7 @@ impl ShearRun {
             wall_seconds: 0.0,
             rows: 0,
             failure: None,
+            balance: None,
         };
         let run = ShearRun {
             dir: dir.to_path_buf(),
@@ -375,6 +452,7 @@ impl ShearRun {
             last_checkpoint: None,
             vtk_times: Vec::new(),
             outputs_done_step: None,
+            balance_before: None,
         };
         run.write_record()?;
         Ok(run)
@@ -484,6 +562,11 @@ impl ShearRun {
             vtk_times.push(vtk_times.len() as f64 * every);
         }
         let checkpoint_step = sim.step_count();
+        // The counts at the checkpoint (those of `run.json` may be later, a killed session's).
+        let balance_before = progress
+            .extra
+            .get(2..)
+            .and_then(|x| BalanceRecord::from_extra(x, record.balance));
         let mut run = ShearRun {
             dir: dir.to_path_buf(),
             scene,
@@ -502,6 +585,7 @@ impl ShearRun {
             vtk_times,
             // The checkpoint was written after its state's row and snapshot.
             outputs_done_step: Some(checkpoint_step),
+            balance_before,
         };
         run.trim_window();
         Ok(run)
@@ -544,6 +628,23 @@ impl ShearRun {
         }
     }
 
+    /// Brings the record's progress to the current state (`wall_seconds`: all sessions).
+    fn update_record(&mut self, wall_seconds: f64) {
+        self.record.time = self.sim.time();
+        self.record.strain = self.sim.cell().strain();
+        self.record.steps = self.sim.step_count();
+        self.record.rows = self.next_sample;
+        self.record.wall_seconds = wall_seconds;
+        self.record.balance = self.balance_now();
+    }
+
+    /// The force-balance counts of the run so far (`None` with an inertial scheme).
+    fn balance_now(&self) -> Option<BalanceRecord> {
+        let stats = self.sim.balance_stats();
+        (stats.steps > 0 || self.balance_before.is_some())
+            .then(|| self.balance_before.unwrap_or_default().plus(&stats))
+    }
+
     fn write_record(&self) -> Result<(), ExperimentError> {
         let path = self.dir.join(files::RUN);
         let mut bytes = serde_json::to_vec_pretty(&self.record).map_err(|e| io_err(&path, e))?;
@@ -566,11 +667,7 @@ impl ShearRun {
         }
         if t >= self.next_checkpoint {
             self.next_checkpoint += self.protocol.checkpoint_every;
-            self.record.time = t;
-            self.record.strain = self.sim.cell().strain();
-            self.record.steps = self.sim.step_count();
-            self.record.rows = self.next_sample;
-            self.record.wall_seconds = wall_seconds;
+            self.update_record(wall_seconds);
             self.checkpoint()?;
             self.write_record()?;
         }
@@ -606,7 +703,14 @@ impl ShearRun {
             rows_written: self.next_sample,
             series_bytes: self.series_bytes,
             next_checkpoint_time: self.next_checkpoint,
-            extra: vec![self.next_vtk, self.vtk_count as f64],
+            extra: {
+                // [next ParaView time, snapshots written, then the balance counts, if any].
+                let mut extra = vec![self.next_vtk, self.vtk_count as f64];
+                if let Some(b) = self.balance_now() {
+                    extra.extend(b.to_extra());
+                }
+                extra
+            },
             tracked_pairs: self.tracker.as_ref().map(SeparationTracker::to_records),
         });
         snap.write_atomic(self.dir.join(files::CHECKPOINT))?;
@@ -708,11 +812,7 @@ impl ShearRun {
                 // with series.csv flushed up to it), so the folder says what happened.
                 let path = self.dir.join(files::SERIES);
                 self.series.flush().map_err(|e| io_err(&path, e))?;
-                self.record.time = self.sim.time();
-                self.record.strain = self.sim.cell().strain();
-                self.record.steps = self.sim.step_count();
-                self.record.rows = self.next_sample;
-                self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+                self.update_record(wall_before + start.elapsed().as_secs_f64());
                 let implicit = self.scene.numerics.contact_scheme == ContactScheme::Implicit;
                 self.record.failure = Some(RunFailure {
                     time: e.time,
@@ -732,11 +832,7 @@ impl ShearRun {
         };
         let path = self.dir.join(files::SERIES);
         self.series.flush().map_err(|e| io_err(&path, e))?;
-        self.record.time = self.sim.time();
-        self.record.strain = self.sim.cell().strain();
-        self.record.steps = self.sim.step_count();
-        self.record.rows = self.next_sample;
-        self.record.wall_seconds = wall_before + start.elapsed().as_secs_f64();
+        self.update_record(wall_before + start.elapsed().as_secs_f64());
         if reason != StopReason::StepLimit {
             self.record.stop_reason = Some(reason);
             let snap = self.sim.to_snapshot(&self.scene, StateKind::Final);

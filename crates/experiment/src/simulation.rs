@@ -72,20 +72,30 @@ pub fn material(scene: &Scene) -> Result<Material, ExperimentError> {
     .map_err(|e| ExperimentError::Scene(format!("material: {e}")))
 }
 
+/// The integrator's particle scheme for a scene's.
+pub fn particle_scheme(s: softdyn_scene::ParticleScheme) -> ParticleScheme {
+    match s {
+        softdyn_scene::ParticleScheme::Gear => ParticleScheme::Gear,
+        softdyn_scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
+        softdyn_scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
+        softdyn_scene::ParticleScheme::Overdamped => ParticleScheme::Overdamped,
+    }
+}
+
+/// The pair law's update scheme for a scene's contact scheme.
+pub fn contact_scheme(s: ContactScheme) -> Scheme {
+    match s {
+        ContactScheme::Explicit => Scheme::Explicit,
+        ContactScheme::Implicit => Scheme::Implicit,
+    }
+}
+
 /// The integrator's numerics from a scene: schemes, `dt = dt_over_tm t_M`, cut-off, skin.
 pub fn numerics(scene: &Scene) -> Result<Numerics, ExperimentError> {
     let n = &scene.numerics;
     Ok(Numerics {
-        particle_scheme: match n.particle_scheme {
-            softdyn_scene::ParticleScheme::Gear => ParticleScheme::Gear,
-            softdyn_scene::ParticleScheme::Verlet => ParticleScheme::Verlet,
-            softdyn_scene::ParticleScheme::Scaled => ParticleScheme::Scaled,
-            softdyn_scene::ParticleScheme::Overdamped => ParticleScheme::Overdamped,
-        },
-        contact_scheme: match n.contact_scheme {
-            ContactScheme::Explicit => Scheme::Explicit,
-            ContactScheme::Implicit => Scheme::Implicit,
-        },
+        particle_scheme: particle_scheme(n.particle_scheme),
+        contact_scheme: contact_scheme(n.contact_scheme),
         dt: scene.dt(),
         neighbours: NeighbourParams::new(n.cutoff, n.skin)
             .map_err(|e| ExperimentError::Scene(format!("numerics: {e}")))?,
@@ -245,6 +255,12 @@ impl Simulation {
             Simulation::Normal(s) => s.for_each_pair(|id, st| visit(id, st.gap, &st.branch)),
             Simulation::Full(s) => s.for_each_pair(|id, st| visit(id, st.gap, &st.branch)),
         }
+    }
+
+    /// What the force balance of the overdamped scheme took (zeros with the inertial schemes;
+    /// counts since this system was built).
+    pub fn balance_stats(&self) -> softdyn_integrator::BalanceStats {
+        with_system!(self, s => s.balance_stats())
     }
 
     /// Restart data.

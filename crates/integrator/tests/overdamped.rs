@@ -174,6 +174,32 @@ fn every_step_balances_forces_torques_and_stresses() {
     assert!(s.observables().strain > 0.0);
 }
 
+/// Newton's iterations converge quadratically when `A` is the true Jacobian of the balance:
+/// on the packing sheared with the normal mode only (no tangential friction, so the
+/// transverse stiffness of a compressed pair is its geometric term `k delta_n dt / r`
+/// alone, negative, against the drag `1e-3 3 pi eta d`), a step takes at most 2.4 Newton
+/// iterations on average (measured: 2.0; 2.87 with the geometric term left out of `A`, which
+/// converges linearly; 4.4 against 2.1 on the sweep's N = 1000 packing at `h0 = 2e-3`).
+#[test]
+fn newton_converges_quadratically_with_the_geometric_stiffness() {
+    let m = material(1e-3, 1e-2);
+    let mut s = packed(NormalModel::new(m).unwrap(), 100.0);
+    s.run(10).unwrap();
+    let before = s.balance_stats();
+    let steps = 30;
+    s.run(steps).unwrap();
+    let after = s.balance_stats();
+    let newton = (after.total_newton - before.total_newton) as f64 / steps as f64;
+    eprintln!(
+        "normal mode, 30 steps: {newton} Newton iterations per step, {} CG iterations, {} \
+         indefinite solves",
+        after.total_cg - before.total_cg,
+        after.indefinite_solves
+    );
+    assert!(newton <= 2.4, "{newton} Newton iterations per step");
+    assert!(newton >= 1.0);
+}
+
 /// The same 40 steps in pools of 1 and 2 threads, and split by a restart from the saved
 /// state, give the same bits.
 #[test]

@@ -493,6 +493,7 @@ fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, 
         wall_seconds: 0.0,
         rows: series.len() as u64,
         failure: None,
+        balance: None,
     };
     let json = serde_json::to_string_pretty(&record).expect("run.json");
     std::fs::write(dir.join("run.json"), json).expect("run.json");
@@ -1122,11 +1123,40 @@ fn massless_pipeline(resume: bool) {
         assert!(text.contains("stopped: step-limit"), "{text}");
         ok(&dir, &["shear", "--resume", "once/"]);
         assert_same_run(&dir.join("whole"), &dir.join("once"));
+        // The force-balance counts of the two sessions add up to the uninterrupted run's.
+        assert_eq!(balance(&dir.join("once")), balance(&dir.join("whole")));
     }
+    // run.json says what the balance took: one record per step taken, at least one Newton
+    // iteration per step (the ramp changes the stress every step) and one more pair
+    // evaluation than Newton iterations per step.
+    let b = balance(&dir.join("whole"));
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("whole/run.json")).unwrap())
+            .unwrap();
+    assert_eq!(b[0], record["steps"].as_u64().unwrap(), "{b:?}");
+    assert!(b[1] >= b[0] && b[2] >= b[1] + b[0] && b[3] >= b[1], "{b:?}");
     // The massless packing sheared: the strain grew under the applied stress.
     let (_, rows) = series_rows(&dir.join("whole/series.csv"));
     let last = rows.last().expect("rows");
     assert!(last[1] > 1e-3, "gamma {}", last[1]);
+}
+
+/// `[steps, newton_iterations, pair_evaluations, cg_iterations]` of a run's `run.json`
+/// `balance` record.
+fn balance(run: &Path) -> [u64; 4] {
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let b = &record["balance"];
+    [
+        "steps",
+        "newton_iterations",
+        "pair_evaluations",
+        "cg_iterations",
+    ]
+    .map(|k| {
+        b[k].as_u64()
+            .unwrap_or_else(|| panic!("run.json balance.{k}: {b}"))
+    })
 }
 
 #[test]

@@ -52,10 +52,19 @@ pub const OVERDAMPED_LOOSE_TOLERANCE: f64 = 1e-3;
 /// Most Newton iterations of one overdamped step.
 pub const OVERDAMPED_MAX_ITERATIONS: usize = 30;
 
-/// Relative tolerance of the conjugate gradients on each Newton system,
-/// `|r|_2 <= CG_RELATIVE |R|_2` (inexact Newton), or an absolute `|r|_inf` below a tenth of
-/// [`OVERDAMPED_TOLERANCE`].
-const CG_RELATIVE: f64 = 1e-3;
+/// The conjugate gradients on a Newton system `A dX = R` stop when the residual `r`, in the
+/// norm of the balance ([`OVERDAMPED_TOLERANCE`]: largest force, torque and cell stress
+/// residual), is below `max(CG_FLOOR tol, min(CG_RELATIVE |R|, NEWTON_QUADRATIC |R|^2))`
+/// (inexact Newton, after Eisenstat and Walker): no more accurate than the residual
+/// `C |R|^2` that the Newton step leaves by the nonlinearity of the pair law, and never less
+/// than a fall by `CG_RELATIVE`.
+const CG_RELATIVE: f64 = 1e-2;
+/// The constant `C` of the quadratic convergence of Newton's iterations (units `1 / (P d^2)`),
+/// measured on the sweep's N = 1000 packings (`h0 = 2e-3`, normal mode: `|R| = 3e-2 ->
+/// 1e-4` after one nearly exact Newton step).
+const NEWTON_QUADRATIC: f64 = 0.1;
+/// Floor of the linear tolerance, relative to [`OVERDAMPED_TOLERANCE`].
+const CG_FLOOR: f64 = 0.3;
 /// Most conjugate-gradient iterations per Newton system.
 const CG_MAX_ITERATIONS: usize = 2000;
 /// Fixed chunk of the parallel dot products (their partial sums are added in chunk order:
@@ -84,6 +93,10 @@ pub struct BalanceStats {
     pub total_evaluations: u64,
     /// Conjugate-gradient iterations so far (cumulative).
     pub total_cg: u64,
+    /// Newton systems on which the conjugate gradients met a direction of non-positive
+    /// curvature (the geometric stiffness of compressed pairs outweighing the rest) and that
+    /// were solved again without the geometric term (cumulative).
+    pub indefinite_solves: u64,
     /// Wall time spent in the conjugate gradients so far (seconds; diagnostics only).
     pub cg_seconds: f64,
     /// Wall time of the overdamped steps so far (seconds; diagnostics only).
@@ -107,6 +120,10 @@ pub(crate) struct PairLin {
     croll: f64,
     /// Twisting torque per relative spin (about `n`) over the step.
     ctwist: f64,
+    /// Geometric stiffness over the step: the normal force `k delta_n n` turned by a
+    /// transverse relative displacement `dt u_t` through `dn = dt u_t / r`, per transverse
+    /// relative velocity of the centres: `c_g = k delta_n dt / r` (negative in compression).
+    cgeo: f64,
 }
 
 /// The pair's stiffness over one step of `dt` in the relative velocities, at its state at the
@@ -168,7 +185,8 @@ pub(crate) fn pair_lin(
     } else {
         (0.0, 0.0)
     };
-    let ok = [cn, ct, croll, ctwist].iter().all(|c| c.is_finite());
+    let cgeo = k * dn * dt / r.r;
+    let ok = [cn, ct, croll, ctwist, cgeo].iter().all(|c| c.is_finite());
     PairLin {
         active: ok,
         n: r.normal,
@@ -177,6 +195,7 @@ pub(crate) fn pair_lin(
         ct: if ok { ct } else { 0.0 },
         croll,
         ctwist,
+        cgeo: if ok { cgeo } else { 0.0 },
     }
 }
 
@@ -243,12 +262,14 @@ impl Unknowns {
         part(&self.v, &o.v) + part(&self.w, &o.w) + self.c[0] * o.c[0] + self.c[1] * o.c[1]
     }
 
-    fn max_abs(&self) -> f64 {
+    /// The norm of the balance: the largest force (`P d^2`) and torque (`P d^3`) component
+    /// and cell stress residual `|R_c| / V` (`P`).
+    fn balance_norm(&self, volume: f64) -> f64 {
         let m = |a: &[Vector3<f64>]| a.iter().fold(0.0f64, |m, x| m.max(x.amax()));
         m(&self.v)
             .max(m(&self.w))
-            .max(self.c[0].abs())
-            .max(self.c[1].abs())
+            .max(self.c[0].abs() / volume)
+            .max(self.c[1].abs() / volume)
     }
 }
 
@@ -258,6 +279,10 @@ pub(crate) struct OverdampedWork {
     /// Drag factor `c` (default [`OVERDAMPED_DRAG`]).
     pub(crate) drag: f64,
     pub(crate) stats: BalanceStats,
+    /// Whether the products with `A` include the pairs' geometric stiffness.
+    geometric: bool,
+    /// The Newton right-hand side `R` (the conjugate gradients overwrite `r`).
+    rhs: Unknowns,
     xi_v: Vec<f64>,
     xi_w: Vec<f64>,
     ext: Vec<Vector3<f64>>,
@@ -271,7 +296,9 @@ pub(crate) struct OverdampedWork {
     pre_v: Vec<Matrix3<f64>>,
     pre_w: Vec<Matrix3<f64>>,
     pre_c: [f64; 2],
-    buf: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Per pair, the force `K_p B_p p` of the last product, and its torque (rotation only).
+    buf_f: Vec<Vector3<f64>>,
+    buf_t: Vec<Vector3<f64>>,
 }
 
 impl Default for OverdampedWork {
@@ -279,6 +306,8 @@ impl Default for OverdampedWork {
         OverdampedWork {
             drag: OVERDAMPED_DRAG,
             stats: BalanceStats::default(),
+            geometric: true,
+            rhs: Unknowns::default(),
             xi_v: Vec::new(),
             xi_w: Vec::new(),
             ext: Vec::new(),
@@ -292,7 +321,8 @@ impl Default for OverdampedWork {
             pre_v: Vec::new(),
             pre_w: Vec::new(),
             pre_c: [0.0; 2],
-            buf: Vec::new(),
+            buf_f: Vec::new(),
+            buf_t: Vec::new(),
         }
     }
 }
@@ -412,13 +442,7 @@ impl<M: ContactModel> System<M> {
                 if let Some(p) = self.drive.pressure {
                     od.r.c[1] = -syy - volume * p - xi_c * od.x.c[1];
                 }
-                let part = {
-                    let m = |a: &[Vector3<f64>]| a.iter().fold(0.0f64, |m, x| m.max(x.amax()));
-                    m(&od.r.v).max(m(&od.r.w))
-                };
-                let norm = part
-                    .max(od.r.c[0].abs() / volume)
-                    .max(od.r.c[1].abs() / volume);
+                let norm = od.r.balance_norm(volume);
                 stats.residual = norm;
                 if norm <= OVERDAMPED_TOLERANCE {
                     return Ok(());
@@ -440,7 +464,15 @@ impl<M: ContactModel> System<M> {
                 // Newton correction.
                 let cg_start = Instant::now();
                 self.od_preconditioner(od, xi_c, driven, rotation);
-                let its = self.od_cg(od, xi_c, driven, rotation);
+                od.geometric = true;
+                let (mut its, definite) = self.od_cg(od, xi_c, driven, rotation);
+                if !definite {
+                    // Without the geometric term `A` is positive definite by construction.
+                    stats.indefinite_solves += 1;
+                    od.geometric = false;
+                    od.r.clone_from(&od.rhs);
+                    its += self.od_cg(od, xi_c, driven, rotation).0;
+                }
                 stats.cg_seconds += cg_start.elapsed().as_secs_f64();
                 stats.cg_iterations += its;
                 stats.newton_iterations += 1;
@@ -635,7 +667,8 @@ impl<M: ContactModel> System<M> {
         let OverdampedWork {
             p,
             q,
-            buf,
+            buf_f,
+            buf_t,
             xi_v,
             xi_w,
             ..
@@ -643,33 +676,57 @@ impl<M: ContactModel> System<M> {
         let lin = &self.lin;
         let radius = &self.particles.radius;
         let pairs = self.list.pairs();
-        pairs
-            .par_iter()
-            .zip(lin.par_iter())
-            .with_min_len(512)
-            .map(|(id, lk)| {
-                if !lk.active {
-                    return (Vector3::zeros(), Vector3::zeros());
-                }
-                let (i, j) = id.indices();
-                let mut u = p.v[j] - p.v[i] + Vector3::new(p.c[0] * lk.ly, p.c[1] * lk.ly, 0.0);
-                if rotation {
-                    u -= (p.w[i] * radius[i] + p.w[j] * radius[j]).cross(&lk.n);
-                }
-                let un = lk.n.dot(&u);
-                let f = lk.n * (lk.cn * un) + (u - lk.n * un) * lk.ct;
-                let tau = if rotation {
+        let geometric = if od.geometric { 1.0 } else { 0.0 };
+        buf_f.resize(pairs.len(), Vector3::zeros());
+        buf_t.resize(if rotation { pairs.len() } else { 0 }, Vector3::zeros());
+        // The relative velocity at the interaction point and the pair's force on it.
+        let force = |id: &softdyn_cell::PairId, lk: &PairLin| {
+            let (i, j) = id.indices();
+            let uc = p.v[j] - p.v[i] + Vector3::new(p.c[0] * lk.ly, p.c[1] * lk.ly, 0.0);
+            let mut u = uc;
+            if rotation {
+                u -= (p.w[i] * radius[i] + p.w[j] * radius[j]).cross(&lk.n);
+            }
+            let un = lk.n.dot(&u);
+            let ucn = lk.n.dot(&uc);
+            lk.n * (lk.cn * un)
+                + (u - lk.n * un) * lk.ct
+                + (uc - lk.n * ucn) * (geometric * lk.cgeo)
+        };
+        if rotation {
+            pairs
+                .par_iter()
+                .zip(lin.par_iter())
+                .zip(buf_f.par_iter_mut().zip(buf_t.par_iter_mut()))
+                .with_min_len(512)
+                .for_each(|((id, lk), (f, tau))| {
+                    if !lk.active {
+                        *f = Vector3::zeros();
+                        *tau = Vector3::zeros();
+                        return;
+                    }
+                    *f = force(id, lk);
+                    let (i, j) = id.indices();
                     let om = p.w[j] - p.w[i];
                     let on = lk.n.dot(&om);
-                    lk.n * (lk.ctwist * on) + (om - lk.n * on) * lk.croll
-                } else {
-                    Vector3::zeros()
-                };
-                (f, tau)
-            })
-            .collect_into_vec(buf);
+                    *tau = lk.n * (lk.ctwist * on) + (om - lk.n * on) * lk.croll;
+                });
+        } else {
+            pairs
+                .par_iter()
+                .zip(lin.par_iter())
+                .zip(buf_f.par_iter_mut())
+                .with_min_len(512)
+                .for_each(|((id, lk), f)| {
+                    *f = if lk.active {
+                        force(id, lk)
+                    } else {
+                        Vector3::zeros()
+                    };
+                });
+        }
         let inc = &self.incidence;
-        let buf = &*buf;
+        let (buf_f, buf_t) = (&*buf_f, &*buf_t);
         q.v.resize(p.v.len(), Vector3::zeros());
         q.w.resize(p.w.len(), Vector3::zeros());
         q.v.par_iter_mut()
@@ -678,7 +735,7 @@ impl<M: ContactModel> System<M> {
             .for_each(|(k, out)| {
                 let mut s = p.v[k] * xi_v[k];
                 for &e in inc.of(k) {
-                    let f = buf[(e >> 1) as usize].0;
+                    let f = buf_f[(e >> 1) as usize];
                     if e & 1 == 0 {
                         s -= f;
                     } else {
@@ -695,7 +752,7 @@ impl<M: ContactModel> System<M> {
                     let mut s = p.w[k] * xi_w[k];
                     for &e in inc.of(k) {
                         let pk = (e >> 1) as usize;
-                        let (f, tau) = buf[pk];
+                        let (f, tau) = (buf_f[pk], buf_t[pk]);
                         let nf = lin[pk].n.cross(&f) * radius[k];
                         if e & 1 == 0 {
                             s -= nf + tau;
@@ -707,7 +764,7 @@ impl<M: ContactModel> System<M> {
                 });
         }
         let (mut cx, mut cy) = (xi_c * p.c[0], xi_c * p.c[1]);
-        for (lk, (f, _)) in lin.iter().zip(buf) {
+        for (lk, f) in lin.iter().zip(buf_f) {
             cx += lk.ly * f.x;
             cy += lk.ly * f.y;
         }
@@ -718,19 +775,30 @@ impl<M: ContactModel> System<M> {
     }
 
     /// Preconditioned conjugate gradients on `A dx = r` (from `dx = 0`); returns the
-    /// iterations.
+    /// iterations and whether `A` showed no direction of non-positive curvature (else `dx`
+    /// is the last iterate before it).
     fn od_cg(
         &self,
         od: &mut OverdampedWork,
         xi_c: f64,
         driven: [bool; 2],
         rotation: bool,
-    ) -> usize {
+    ) -> (usize, bool) {
         let n = self.particles.len();
+        if od.geometric {
+            od.rhs.clone_from(&od.r);
+        }
         od.dx.zeros_like(n, rotation);
         od.z.zeros_like(n, rotation);
         od.q.zeros_like(n, rotation);
-        let b_norm = od.r.dot(&od.r).sqrt();
+        let volume = self.cell.volume();
+        let b = od.r.balance_norm(volume);
+        // Inexact Newton: the linear residual need not be smaller than the nonlinear one the
+        // step leaves (`C |R|^2`), nor than a third of the tolerance, and it must fall by
+        // at least `CG_RELATIVE`.
+        let target = (NEWTON_QUADRATIC * b * b)
+            .min(CG_RELATIVE * b)
+            .max(CG_FLOOR * OVERDAMPED_TOLERANCE);
         Self::od_precondition(od);
         od.p.clone_from(&od.z);
         let mut rz = od.r.dot(&od.z);
@@ -738,14 +806,13 @@ impl<M: ContactModel> System<M> {
             self.od_matvec(od, xi_c, driven, rotation);
             let pq = od.p.dot(&od.q);
             if pq.is_nan() || pq <= 0.0 {
-                return it;
+                return (it, false);
             }
             let alpha = rz / pq;
             od.dx.axpy(alpha, &od.p);
             od.r.axpy(-alpha, &od.q);
-            let r_norm = od.r.dot(&od.r).sqrt();
-            if r_norm <= CG_RELATIVE * b_norm || od.r.max_abs() <= 0.1 * OVERDAMPED_TOLERANCE {
-                return it;
+            if od.r.balance_norm(volume) <= target {
+                return (it, true);
             }
             Self::od_precondition(od);
             let rz_new = od.r.dot(&od.z);
@@ -753,6 +820,6 @@ impl<M: ContactModel> System<M> {
             rz = rz_new;
             od.p.xpby(&od.z, beta);
         }
-        CG_MAX_ITERATIONS
+        (CG_MAX_ITERATIONS, true)
     }
 }

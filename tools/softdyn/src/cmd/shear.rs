@@ -490,6 +490,20 @@ pub fn report(dir: &Path, shown: &Path, reason: StopReason, session_wall: f64) -
         r.rows,
         r.wall_seconds
     );
+    if let Some(b) = &r.balance {
+        let per = |x: u64| x as f64 / b.steps.max(1) as f64;
+        let _ = writeln!(
+            s,
+            "  force balance per step: {:.2} Newton iterations, {:.2} pair evaluations, {:.1} CG iterations \
+             (CG {:.0} % of the step time); {} loose steps, {} cold starts",
+            per(b.newton_iterations),
+            per(b.pair_evaluations),
+            per(b.cg_iterations),
+            100.0 * b.cg_seconds / b.step_seconds.max(f64::MIN_POSITIVE),
+            b.loose_steps,
+            b.cold_starts
+        );
+    }
     let _ = writeln!(s, "files in {}:", dir.display());
     for name in [files::SERIES, files::RUN, files::FINAL, files::CHECKPOINT] {
         if dir.join(name).is_file() {
