@@ -99,24 +99,24 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
     skin: 0.1,
 };
 
-/// The `fast` preset, measured (`docs/accuracy.md`): velocity Verlet, the `implicit` contact
-/// update, `dt = 10 t_M` (50x fewer steps than faithful), skin 0.15 d.
+/// The `fast` preset, measured (`docs/accuracy.md`): the stiffness-scaled Verlet
+/// ([`ParticleScheme::Scaled`]), the `implicit` contact update, `dt = 20 t_M` (100x fewer
+/// steps than faithful), skin 0.15 d.
 ///
-/// On one N = 150 packing at `tau = 0.5`, Delta moved by 0.04 % (`h0 = 5e-2`) and 0.16 %
-/// (`h0 = 2e-3`) against [`FAITHFUL`], the largest deviation of gamma(t) was 4e-4, and the run
-/// was 14-22x cheaper in wall time. `dt = 20 t_M` fails with plain Verlet (the spins, `J = m
-/// d^2/10` turned by the tangential springs at arm `R`, oscillate with `omega dt > 2`);
-/// [`ParticleScheme::Scaled`] lifts that limit: at N = 1000 it moved Delta by +0.02 % / -0.06 %
-/// at `20 t_M` and +0.17 % / -0.06 % at `30 t_M` (`h0 = 5e-2` / `2e-3`, `docs/accuracy.md`),
-/// but it is not the default yet: with it at `30 t_M` a small collapsing cell (N = 80) failed
-/// 3x earlier, not yet explained (its resumes are bit-identical since the checkpoint carries
-/// the kick inertia). Change the numbers HERE
-/// only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them from this
-/// constant (the default scene text only refers to it by name).
+/// At N = 1000 (`tau = 0.5`, the sweep's packings, all modes) it moved Delta by +0.02 %
+/// (`h0 = 5e-2`) and -0.06 % (`h0 = 2e-3`) against the closest measured stand-in for
+/// [`FAITHFUL`] (Gear, implicit, `5 t_M`), with `gamma(t)` within 1.5e-3, for 0.56-0.59x the
+/// CPU per t_St of the earlier `fast` (plain Verlet at `10 t_M`, which moved Delta by
+/// under 0.01 % and fails at `20 t_M`: the spins, `J = m d^2/10` turned by the tangential
+/// springs at arm `R`, oscillate with `omega dt > 2`). At `30 t_M` it is 0.37x, +0.17 % /
+/// -0.06 %, but a small collapsing cell (N = 80) failed 3x earlier there, not explained.
+/// Resumes are bit-identical (the checkpoint carries the kick inertia). Change the numbers
+/// HERE only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them
+/// from this constant (the default scene text only refers to it by name).
 pub const FAST: NumericsPreset = NumericsPreset {
-    particle_scheme: ParticleScheme::Verlet,
+    particle_scheme: ParticleScheme::Scaled,
     contact_scheme: ContactScheme::Implicit,
-    dt_over_tm: 10.0,
+    dt_over_tm: 20.0,
     skin: 0.15,
 };
 
