@@ -983,32 +983,7 @@ impl<M: ContactModel> System<M> {
         // in the same order as a serial loop over the pairs, so the bits do not depend on the
         // thread count (nor on this being parallel at all).
         let gather = || {
-            force
-                .par_iter_mut()
-                .zip(torque.par_iter_mut())
-                .enumerate()
-                .with_min_len(128)
-                .for_each(|(p, (f, t))| {
-                    let mut fs = Vector3::zeros();
-                    let mut ts = Vector3::zeros();
-                    for &e in inc.of(p) {
-                        if let Slot::Active(out) = &slots[(e >> 1) as usize] {
-                            if e & 1 == 0 {
-                                fs += out.force_i;
-                                if rotation {
-                                    ts += out.torque_i;
-                                }
-                            } else {
-                                fs -= out.force_i;
-                                if rotation {
-                                    ts += out.torque_j;
-                                }
-                            }
-                        }
-                    }
-                    *f = fs;
-                    *t = ts;
-                });
+            gather_forces(force, torque, slots, inc, rotation);
             if scaled {
                 // The cell's strains (gamma, H/H) move a branch by l_y e_x and l_y e_y:
                 // couplings |l_y| k_block to each of its particles.
@@ -1577,4 +1552,43 @@ impl<M: ContactModel> System<M> {
         self.refresh_rates();
         Ok(())
     }
+}
+
+/// Per particle, the forces and torques of its active pairs (`slots`, indexed as the pair
+/// list) added in increasing pair order through the incidence lists `inc`: the same additions
+/// in the same order as a serial loop over the pairs, so the bits do not depend on the thread
+/// count (nor on this being parallel at all). Torques stay zero without `rotation`.
+fn gather_forces(
+    force: &mut [Vector3<f64>],
+    torque: &mut [Vector3<f64>],
+    slots: &[Slot],
+    inc: &Incidence,
+    rotation: bool,
+) {
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .enumerate()
+        .with_min_len(128)
+        .for_each(|(p, (f, t))| {
+            let mut fs = Vector3::zeros();
+            let mut ts = Vector3::zeros();
+            for &e in inc.of(p) {
+                if let Slot::Active(out) = &slots[(e >> 1) as usize] {
+                    if e & 1 == 0 {
+                        fs += out.force_i;
+                        if rotation {
+                            ts += out.torque_i;
+                        }
+                    } else {
+                        fs -= out.force_i;
+                        if rotation {
+                            ts += out.torque_j;
+                        }
+                    }
+                }
+            }
+            *f = fs;
+            *t = ts;
+        });
 }

@@ -531,34 +531,14 @@ impl<M: ContactModel> System<M> {
         if self.incidence.start.len() != n + 1 {
             self.incidence = super::Incidence::new(n, self.list.pairs());
         }
+        super::gather_forces(
+            &mut self.force,
+            &mut self.torque,
+            &self.slots,
+            &self.incidence,
+            rotation,
+        );
         let slots = &self.slots;
-        let inc = &self.incidence;
-        self.force
-            .par_iter_mut()
-            .zip(self.torque.par_iter_mut())
-            .enumerate()
-            .with_min_len(128)
-            .for_each(|(p, (f, t))| {
-                let mut fs = Vector3::zeros();
-                let mut ts = Vector3::zeros();
-                for &e in inc.of(p) {
-                    if let Slot::Active(out) = &slots[(e >> 1) as usize] {
-                        if e & 1 == 0 {
-                            fs += out.force_i;
-                            if rotation {
-                                ts += out.torque_i;
-                            }
-                        } else {
-                            fs -= out.force_i;
-                            if rotation {
-                                ts += out.torque_j;
-                            }
-                        }
-                    }
-                }
-                *f = fs;
-                *t = ts;
-            });
         let (mut sxy, mut syy) = (0.0, 0.0);
         for slot in slots {
             if let Slot::Active(out) = slot {
