@@ -62,7 +62,8 @@ groups:
 # Per-job resources for a cluster (runtime in minutes, mem_mb in MB); --cores N locally ignores
 # runtime. Measured with this file (3 seeds) on the 2-core box (docs/results.md): a packing of
 # N = 1000 in 73-271 s of CPU, shear with `fast` at ~1.7 s of CPU per t_St, so the longest run
-# (t_max = 400 t_St) is 10-13 min; the runtimes below leave a wide margin for slower nodes. A shear
+# (t_max = 400 t_St) is 10-13 min (with the `fast` of 17 Dec 2026, plain Verlet at 10 t_M; since
+# 18 Dec `fast` shears at 0.5-0.6x that CPU and prepares in 21-38 s, docs/performance.md); the runtimes below leave a wide margin for slower nodes. A shear
 # job that runs out of time is resubmitted (profiles/slurm: retries) with twice the runtime and
 # resumes from its last checkpoint (every 10 t_St).
 resources:
