@@ -66,8 +66,9 @@ ${PEERS_PAUSE:-true}
 trap '${PEERS_RESUME:-true}' EXIT
 uptime > "$out/load.txt"
 rm -rf "$out/softdyn-run"
+# --preset fast: the preset's numerics now, whatever those of the (reused) packing's scene.
 RAYON_NUM_THREADS=1 "$SOFTDYN" shear --packing "$out/softdyn-packing.json" --tau 0.5 --beta 1 \
-  --t-max "$SOFTDYN_TST" --out "$out/softdyn-run" > "$out/softdyn-shear.log" 2>&1
+  --preset fast --t-max "$SOFTDYN_TST" --out "$out/softdyn-run" > "$out/softdyn-shear.log" 2>&1
 # A peer that fails (e.g. LAMMPS' explicit lubrication blowing up, "Lost atoms") is said and
 # left out of the table; the others are still timed and compared.
 rm -f "$out/yade-creep.json" "$out/lammps.log"
