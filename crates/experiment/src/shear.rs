@@ -195,6 +195,10 @@ pub struct BalanceRecord {
     pub loose_steps: u64,
     /// Steps whose warm start failed and that were solved again from rest.
     pub cold_starts: u64,
+    /// Newton systems found indefinite (the compressed pairs' geometric stiffness) and solved
+    /// again without the geometric term.
+    #[serde(default)]
+    pub indefinite_solves: u64,
     /// Wall seconds spent in the conjugate gradients.
     pub cg_seconds: f64,
     /// Wall seconds of the overdamped steps.
@@ -202,9 +206,9 @@ pub struct BalanceRecord {
 }
 
 impl BalanceRecord {
-    /// The counts as numbers, in field order (a checkpoint's `progress.extra[2..8]`; the
+    /// The counts as numbers, in field order (a checkpoint's `progress.extra[2..9]`; the
     /// seconds stay out, so that a checkpoint holds only what the simulation determines).
-    fn to_extra(self) -> [f64; 6] {
+    fn to_extra(self) -> [f64; 7] {
         [
             self.steps as f64,
             self.newton_iterations as f64,
@@ -212,13 +216,14 @@ impl BalanceRecord {
             self.cg_iterations as f64,
             self.loose_steps as f64,
             self.cold_starts as f64,
+            self.indefinite_solves as f64,
         ]
     }
 
-    /// The counts from [`BalanceRecord::to_extra`]'s numbers (`None` unless there are 6) and
+    /// The counts from [`BalanceRecord::to_extra`]'s numbers (`None` unless there are 7) and
     /// the seconds of `seconds` (`run.json`'s, which count all sessions, as its wall time).
     fn from_extra(x: &[f64], seconds: Option<BalanceRecord>) -> Option<BalanceRecord> {
-        let x: &[f64; 6] = x.try_into().ok()?;
+        let x: &[f64; 7] = x.try_into().ok()?;
         let seconds = seconds.unwrap_or_default();
         Some(BalanceRecord {
             steps: x[0] as u64,
@@ -227,6 +232,7 @@ impl BalanceRecord {
             cg_iterations: x[3] as u64,
             loose_steps: x[4] as u64,
             cold_starts: x[5] as u64,
+            indefinite_solves: x[6] as u64,
             cg_seconds: seconds.cg_seconds,
             step_seconds: seconds.step_seconds,
         })
@@ -241,6 +247,7 @@ impl BalanceRecord {
             cg_iterations: self.cg_iterations + s.total_cg,
             loose_steps: self.loose_steps + s.loose_steps,
             cold_starts: self.cold_starts + s.cold_starts,
+            indefinite_solves: self.indefinite_solves + s.indefinite_solves,
             cg_seconds: self.cg_seconds + s.cg_seconds,
             step_seconds: self.step_seconds + s.step_seconds,
         }

@@ -495,13 +495,14 @@ pub fn report(dir: &Path, shown: &Path, reason: StopReason, session_wall: f64) -
         let _ = writeln!(
             s,
             "  force balance per step: {:.2} Newton iterations, {:.2} pair evaluations, {:.1} CG iterations \
-             (CG {:.0} % of the step time); {} loose steps, {} cold starts",
+             (CG {:.0} % of the step time); {} loose steps, {} cold starts, {} indefinite solves",
             per(b.newton_iterations),
             per(b.pair_evaluations),
             per(b.cg_iterations),
             100.0 * b.cg_seconds / b.step_seconds.max(f64::MIN_POSITIVE),
             b.loose_steps,
-            b.cold_starts
+            b.cold_starts,
+            b.indefinite_solves
         );
     }
     let _ = writeln!(s, "files in {}:", dir.display());
