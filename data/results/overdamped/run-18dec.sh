@@ -20,4 +20,5 @@ for h in 0.05 2e-3; do
   # The fast preset of 18 Dec (scaled, implicit, 20 t_M), t_i = 0.1.
   T fast20-$h $B shear --packing $N/h0-${h}_seed-1.json --tau 0.5 --beta 1 --t-max 400 --preset fast --out fast20-$h
 done
+T od10-new-2e-3 $B shear --packing /work/od1000/od-h0-2e-3.json --tau 0.5 --beta 1 --t-max 400 --preset custom --dt-over-tm 10 --out od10-new-2e-3
 T od30-new-2e-3 $B shear --packing /work/od1000/od-h0-2e-3.json --tau 0.5 --beta 1 --t-max 400 --preset custom --dt-over-tm 30 --out od30-new-2e-3
