@@ -15,13 +15,13 @@
 //! cost per particle-step and the memory per particle printed (`step_fast_*`; throughput in
 //! particles). Results: docs/parts/performance-integrator.md.
 
+mod common;
+
+use common::CUTOFF;
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64;
 use softdyn::cell::{Cell, NeighbourParams};
 use softdyn::contact::{ContactModel, FullModel, Material, Modes, NormalModel, Scheme};
 use softdyn::experiment::Simulation;
@@ -30,7 +30,6 @@ use softdyn::experiment::{contact_scheme, particle_scheme};
 use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, Particles, ShearStress, System};
 use softdyn::scene::{FAST, TrackedPairRecord};
 
-const CUTOFF: f64 = 0.25;
 const SKIN: f64 = 0.1;
 const TI: f64 = 0.1;
 
@@ -42,33 +41,7 @@ fn fcc(cells: [usize; 3], seed: u64) -> (Particles, Cell) {
 
 /// [`fcc`] in a cell built for the Verlet skin `skin`.
 fn fcc_skin(cells: [usize; 3], seed: u64, skin: f64) -> (Particles, Cell) {
-    let (a_nn, d_min, d_max, jitter) = (1.09, 0.92, 1.08, 0.003);
-    let mut rng = Pcg64::seed_from_u64(seed);
-    let a = a_nn * std::f64::consts::SQRT_2;
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
-    let mut x = Vec::new();
-    for i in 0..cells[0] {
-        for j in 0..cells[1] {
-            for k in 0..cells[2] {
-                for b in &basis {
-                    let site = Vector3::new(i as f64 + b[0], j as f64 + b[1], k as f64 + b[2]);
-                    let jig = Vector3::from_fn(|_, _| rng.random_range(-jitter..=jitter));
-                    x.push((site + Vector3::repeat(0.25)) * a + jig);
-                }
-            }
-        }
-    }
-    let radii = (0..x.len())
-        .map(|_| 0.5 * rng.random_range(d_min..=d_max))
-        .collect();
-    let l = |n: usize| n as f64 * a;
-    let cell = Cell::new(l(cells[0]), l(cells[1]), l(cells[2]), d_max + CUTOFF + skin).unwrap();
-    (Particles::spheres(x, radii, TI), cell)
+    common::fcc(cells, seed, skin, TI)
 }
 
 fn system<M: ContactModel>(model: M, cells: [usize; 3]) -> System<M> {
