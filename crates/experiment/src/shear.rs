@@ -24,7 +24,7 @@ use crate::vtk;
 use serde::{Deserialize, Serialize};
 use softdyn_integrator::ShearStress;
 use softdyn_scene::{
-    ContactScheme, ProgressRecord, Scene, Snapshot, StateKind, write_atomic_bytes,
+    ContactScheme, ParticleScheme, ProgressRecord, Scene, Snapshot, StateKind, write_atomic_bytes,
 };
 use std::collections::VecDeque;
 use std::fs::{File, OpenOptions};
@@ -175,6 +175,45 @@ pub struct RunRecord {
     /// `run.json`, with the inertial schemes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub balance: Option<BalanceRecord>,
+    /// The first row at which the kinetic energy exceeded [`INERTIAL_TRANSIENT_RATIO`] times
+    /// the stored energy in a run with the stiffness-scaled particle scheme, whose kick masses
+    /// do not follow such a transient (`None`, absent from `run.json`, otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertial_transient: Option<InertialTransient>,
+}
+
+/// Kinetic over stored energy above which a row counts as an inertial transient
+/// ([`RunRecord::inertial_transient`]). A creep test stays below 3e-3 (N = 1000, tau = 0.5,
+/// h0 = 5e-2 and 2e-3; the 69 stored sweep runs of N = 1000 all stay below 0.02); a cell
+/// collapsing onto a half-empty packing reaches 11.
+pub const INERTIAL_TRANSIENT_RATIO: f64 = 0.1;
+
+/// A row where the motion was inertial (`E_kin > INERTIAL_TRANSIENT_RATIO E_stored`) in a run
+/// with the stiffness-scaled particle scheme (`ParticleScheme::Scaled`, the `fast` preset):
+/// its kick masses exceed the physical ones where the pairs are stiff, so its transient
+/// depends on the time step (`docs/accuracy.md`, issue 12). Energies in `P d^3`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InertialTransient {
+    /// Simulated time of the row, in `t_St`.
+    pub time: f64,
+    /// Kinetic energy of the particles (and the cell) at that row.
+    pub kinetic_energy: f64,
+    /// Energy stored in the pairs at that row.
+    pub stored_energy: f64,
+}
+
+impl InertialTransient {
+    /// What a user reads about it: the row, and which schemes follow inertia.
+    pub fn describe(&self) -> String {
+        format!(
+            "at t = {:.4} t_St the kinetic energy ({:.3e} P d^3) exceeded {} of the energy stored \
+             in the pairs ({:.3e} P d^3): an inertial transient, which the stiffness-scaled \
+             particle scheme (the `fast` preset) does not follow (its kick masses exceed the \
+             physical ones, so the transient depends on dt); for such a scene use \
+             --preset custom --particle-scheme verlet (or gear) --dt-over-tm 10",
+            self.time, self.kinetic_energy, INERTIAL_TRANSIENT_RATIO, self.stored_energy
+        )
+    }
 }
 
 /// What the overdamped scheme's force balance took over a run, all its sessions up to the
@@ -441,6 +480,7 @@ impl ShearRun {
             rows: 0,
             failure: None,
             balance: None,
+            inertial_transient: None,
         };
         let run = ShearRun {
             dir: dir.to_path_buf(),
@@ -690,6 +730,16 @@ impl ShearRun {
         self.series_bytes += row.len() as u64;
         self.next_sample += 1;
         let o = self.sim.observables();
+        if self.record.inertial_transient.is_none()
+            && self.scene.numerics.particle_scheme == ParticleScheme::Scaled
+            && o.kinetic_energy > INERTIAL_TRANSIENT_RATIO * o.stored_energy
+        {
+            self.record.inertial_transient = Some(InertialTransient {
+                time: o.time,
+                kinetic_energy: o.kinetic_energy,
+                stored_energy: o.stored_energy,
+            });
+        }
         self.window.push_back((o.time, o.strain));
         self.trim_window();
         Ok(())

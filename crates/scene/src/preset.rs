@@ -109,7 +109,10 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
 /// CPU per t_St of the earlier `fast` (plain Verlet at `10 t_M`, which moved Delta by
 /// under 0.01 % and fails at `20 t_M`: the spins, `J = m d^2/10` turned by the tangential
 /// springs at arm `R`, oscillate with `omega dt > 2`). At `30 t_M` it is 0.37x, +0.17 % /
-/// -0.06 %, but a small collapsing cell (N = 80) failed 3x earlier there, not explained.
+/// -0.06 %, but an inertial transient (a small cell falling onto a half-empty packing, kinetic
+/// energy 11x the stored one) then fails 3x earlier than with the physical masses (at `20 t_M`
+/// 18 % earlier): `fast` is for quasi-static scenes, and a run records where it was not
+/// (`inertial_transient` in `run.json`; `docs/accuracy.md`, issue 12).
 /// Resumes are bit-identical (the checkpoint carries the kick inertia). Change the numbers
 /// HERE only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them
 /// from this constant (the default scene text only refers to it by name).

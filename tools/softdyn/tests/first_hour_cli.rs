@@ -280,8 +280,32 @@ fn a_collapsing_cell_says_more_particles_and_where_the_checkpoint_is() {
             "more particles",
             "a smaller time step cannot help",
             "The last good state on disk is 'run/checkpoint.json' (t = 0.",
+            "an inertial transient, which the stiffness-scaled particle scheme",
         ],
-        &["--dt-over-tm", "Hint:", "was kept", "dt = 0e0"],
+        &["lower dt_over_tm", "Hint:", "was kept", "dt = 0e0"],
+    );
+    // With plain Verlet (the physical masses) the same fall raises no such note.
+    let mut verlet = vec![
+        "shear",
+        "--packing",
+        "collapse.json",
+        "--out",
+        "verlet",
+        "--preset",
+        "custom",
+        "--particle-scheme",
+        "verlet",
+        "--contact-scheme",
+        "implicit",
+        "--dt-over-tm",
+        "10",
+    ];
+    verlet.extend(COLLAPSE);
+    let err = fails(&dir, &verlet);
+    has(
+        &err,
+        &["too small for the interaction range"],
+        &["inertial transient"],
     );
 }
 
@@ -381,6 +405,16 @@ fn a_failed_shear_is_recorded_refused_on_resume_and_replaced_with_force() {
         "failure at t = {failed_at}, last checkpoint at {checkpoint}"
     );
     assert_eq!(record["stop_reason"], Value::Null);
+    // The fall of the cell is inertial (kinetic energy ~10x the stored energy), which the
+    // default `fast` preset's scaled kick masses do not follow: run.json says when it began.
+    let transient = &record["inertial_transient"];
+    let began = transient["time"].as_f64().expect("inertial_transient.time");
+    assert!(began < failed_at, "{transient}");
+    assert!(
+        transient["kinetic_energy"].as_f64().expect("kinetic")
+            > 0.1 * transient["stored_energy"].as_f64().expect("stored"),
+        "{transient}"
+    );
 
     let err = fails(&dir, &["shear", "--resume", "run"]);
     has(
@@ -408,6 +442,9 @@ fn a_failed_shear_is_recorded_refused_on_resume_and_replaced_with_force() {
     );
     let record = read_json(&dir.join("run/run.json"));
     assert!(record.get("failure").is_none(), "{record}");
+    // A creep test is quasi-static: no inertial transient is recorded.
+    assert!(record.get("inertial_transient").is_none(), "{record}");
+    assert!(!report.contains("inertial transient"), "{report}");
     assert_eq!(record["stop_reason"], "time-limit");
     assert!(!dir.join("run/.replacement").exists());
 }

@@ -494,6 +494,7 @@ fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, 
         rows: series.len() as u64,
         failure: None,
         balance: None,
+        inertial_transient: None,
     };
     let json = serde_json::to_string_pretty(&record).expect("run.json");
     std::fs::write(dir.join("run.json"), json).expect("run.json");

@@ -420,6 +420,9 @@ fn failure_text(
     if rerun.is_some() {
         s.push_str(" (with the other flags you gave)");
     }
+    if let Some(i) = &run.record().inertial_transient {
+        s.push_str(&format!("\n  Note: {}.", i.describe()));
+    }
     if staged {
         s.push_str(&format!(
             "\n  The earlier run in '{}' is untouched (this replacement was written aside, in \
@@ -503,6 +506,13 @@ pub fn report(dir: &Path, shown: &Path, reason: StopReason, session_wall: f64) -
             b.loose_steps,
             b.cold_starts,
             b.indefinite_solves
+        );
+    }
+    if let Some(i) = &r.inertial_transient {
+        let _ = writeln!(
+            s,
+            "  warning: {} (run.json: inertial_transient)",
+            i.describe()
         );
     }
     let _ = writeln!(s, "files in {}:", dir.display());
