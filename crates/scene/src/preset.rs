@@ -100,26 +100,26 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
 };
 
 /// The `fast` preset, measured (`docs/accuracy.md`): the stiffness-scaled Verlet
-/// ([`ParticleScheme::Scaled`]), the `implicit` contact update, `dt = 20 t_M` (100x fewer
+/// ([`ParticleScheme::Scaled`]), the `implicit` contact update, `dt = 40 t_M` (200x fewer
 /// steps than faithful), skin 0.15 d.
 ///
-/// At N = 1000 (`tau = 0.5`, the sweep's packings, all modes) it moved Delta by +0.02 %
-/// (`h0 = 5e-2`) and -0.06 % (`h0 = 2e-3`) against the closest measured stand-in for
-/// [`FAITHFUL`] (Gear, implicit, `5 t_M`), with `gamma(t)` within 1.5e-3, for 0.56-0.59x the
-/// CPU per t_St of the earlier `fast` (plain Verlet at `10 t_M`, which moved Delta by
-/// under 0.01 % and fails at `20 t_M`: the spins, `J = m d^2/10` turned by the tangential
-/// springs at arm `R`, oscillate with `omega dt > 2`). At `30 t_M` it is 0.37x, +0.17 % /
-/// -0.06 %, but an inertial transient (a small cell falling onto a half-empty packing, kinetic
-/// energy 11x the stored one) then fails 3x earlier than with the physical masses (at `20 t_M`
-/// 18 % earlier): `fast` is for quasi-static scenes, and a run records where it was not
-/// (`inertial_transient` in `run.json`; `docs/accuracy.md`, issue 12).
+/// At N = 1000 (`tau = 0.5`, the sweep's packings, all modes) it moved Delta by +0.22 %
+/// (`h0 = 5e-2`) and -0.07 % (`h0 = 2e-3`) against the closest measured stand-in for
+/// [`FAITHFUL`] (Gear, implicit, `5 t_M`), with `gamma(t)` within 1.7e-3 of `20 t_M`'s
+/// (`20 t_M`: +0.02 % / -0.06 %; `60 t_M`: +0.45 % / -0.08 %). Plain Verlet fails at
+/// `20 t_M`: the spins, `J = m d^2/10` turned by the tangential springs at arm `R`, oscillate
+/// with `omega dt > 2`; the scaled kick masses lift that limit but change the inertia, so an
+/// inertial transient (a small cell falling onto a half-empty packing, kinetic energy 11x the
+/// stored one) fails 2.4x earlier at `40 t_M` than with the physical masses: `fast` is for
+/// quasi-static scenes, and a run records where it was not (`inertial_transient` in
+/// `run.json`; `docs/accuracy.md`, issue 12).
 /// Resumes are bit-identical (the checkpoint carries the kick inertia). Change the numbers
 /// HERE only: scene loading, overrides and [`Scene::demo`](crate::Scene::demo) read them
 /// from this constant (the default scene text only refers to it by name).
 pub const FAST: NumericsPreset = NumericsPreset {
     particle_scheme: ParticleScheme::Scaled,
     contact_scheme: ContactScheme::Implicit,
-    dt_over_tm: 20.0,
+    dt_over_tm: 40.0,
     skin: 0.15,
 };
 

@@ -167,8 +167,9 @@ fn path_str(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-/// [`SHORT`] with a checkpoint every 0.1 t_St, for the collapsing cell (it fails near
-/// t = 0.3 t_St, after its first checkpoints).
+/// [`SHORT`] with a checkpoint every 0.1 t_St, for the collapsing cell (it fails after its
+/// first checkpoint: at t = 0.12 t_St with the `fast` preset, 0.28 with plain Verlet, whose
+/// masses follow the fall; `docs/accuracy.md`, issue 12).
 const COLLAPSE: [&str; 8] = [
     "--beta",
     "0.2",
