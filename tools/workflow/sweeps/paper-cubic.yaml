@@ -60,11 +60,12 @@ groups:
     figures: [gamma_overlay]
     figure_seeds: [1]
 # Per-job resources for a cluster (runtime in minutes, mem_mb in MB); --cores N locally ignores
-# runtime. Measured with this file (3 seeds) on the 2-core box (docs/results.md): a packing of
-# N = 1000 in 73-271 s of CPU, shear with `fast` at ~1.7 s of CPU per t_St, so the longest run
-# (t_max = 400 t_St) is 10-13 min (with the `fast` of 17 Dec 2026, plain Verlet at 10 t_M; since
-# 18 Dec `fast` shears at 0.5-0.6x that CPU and prepares in 21-38 s, docs/performance.md); the runtimes below leave a wide margin for slower nodes. A shear
-# job that runs out of time is resubmitted (profiles/slurm: retries) with twice the runtime and
+# runtime. Measured with this file on the 2-core box with the `fast` preset of 18 Dec 2026
+# (scaled Verlet at 40 t_M; docs/performance.md, issue 12): a packing of N = 1000 in 20-44 s
+# of CPU, a shear run in 7-352 s (the longest: h0 = 8e-4 to 300 % strain), 0.67 h of CPU per
+# seed in all (29 min of wall time for one seed with --cores 2); the runtimes below leave a
+# wide margin for slower nodes and for the slower numerics of earlier releases. A shear job
+# that runs out of time is resubmitted (profiles/slurm: retries) with twice the runtime and
 # resumes from its last checkpoint (every 10 t_St).
 resources:
   prepare: {runtime: 30, mem_mb: 1000}
