@@ -125,7 +125,7 @@ pub const FAST: NumericsPreset = NumericsPreset {
 
 /// The `overdamped` preset (issue 14), for massless particles (`material.ti = 0`: bubbles,
 /// droplets, soft colloids): the overdamped particle scheme (force balance at every step),
-/// the `implicit` contact update, `dt = 100 t_M` (5x fewer steps than [`FAST`]; the pair
+/// the `implicit` contact update, `dt = 100 t_M` (2.5x fewer steps than [`FAST`]; the pair
 /// update's accuracy, not inertia, bounds it: `docs/accuracy.md`), skin 0.15 d. Converged at
 /// `h0 = 5e-2` (N = 1000: every reading within 0.3 % of 30 t_M); in the Hertz regime it is
 /// not (`h0 = 2e-3`: the rate-rise readings 2-3.5 % late against 30 t_M).

@@ -872,14 +872,25 @@ impl Scene {
         }
         let dt = self.dt();
         if !overdamped && dt > 0.1 * m.ti {
+            // The largest step that resolves the inertia, in t_M (t_M = dt / dt_over_tm), and
+            // the lightest particles that the scene's own step resolves.
+            let largest = (0.1 * m.ti * n.dt_over_tm / dt).floor();
             return Err(ValidationError::new(
                 "numerics.dt_over_tm",
                 format!(
                     "is too large: dt = dt_over_tm * t_M = {} t_St must be at most t_i / 10 = {} \
-                     to resolve the particles' inertia, got dt_over_tm = {}",
+                     to resolve the particles' inertia, got dt_over_tm = {}: step at most \
+                     dt_over_tm = {} (--preset custom --particle-scheme {} --contact-scheme {} \
+                     --dt-over-tm {}), or raise material.ti to at least {} (--ti); massless \
+                     particles: --ti 0 --preset overdamped",
                     approx(dt),
                     approx(0.1 * m.ti),
-                    num(n.dt_over_tm)
+                    num(n.dt_over_tm),
+                    num(largest),
+                    format!("{:?}", n.particle_scheme).to_lowercase(),
+                    format!("{:?}", n.contact_scheme).to_lowercase(),
+                    num(largest),
+                    approx(10.0 * dt)
                 ),
             ));
         }

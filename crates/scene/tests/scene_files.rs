@@ -499,3 +499,37 @@ fn massless_particles_need_the_overdamped_scheme_and_back() {
     };
     assert!(bad.apply(&Scene::default()).is_err());
 }
+
+/// Particles too light for the `fast` step (`dt = 40 t_M` needs `t_i >= 400 t_M`, 0.0424 t_St
+/// at `kappa = 1e-3`): refused with the largest step that resolves them, as the numerics
+/// flags to give, and the lightest particles the preset resolves; the suggested step is
+/// accepted and one more `t_M` is not.
+#[test]
+fn too_light_particles_for_the_step_get_the_largest_step_that_works() {
+    let mut s = Scene::default();
+    s.numerics.set_preset(Preset::Fast);
+    s.material.ti = 0.03;
+    let e = s.validate().unwrap_err();
+    assert_eq!(e.key, "numerics.dt_over_tm", "{e}");
+    let text = e.to_string();
+    // t_i / 10 / t_M = 0.003 / (1e-3 / (3 pi)) = 28.3.
+    let largest = (0.1 * s.material.ti * 3.0 * std::f64::consts::PI / s.material.kappa).floor();
+    assert_eq!(largest, 28.0);
+    assert!(
+        text.contains(
+            "--preset custom --particle-scheme scaled --contact-scheme implicit --dt-over-tm 28)"
+        ),
+        "{text}"
+    );
+    let lightest = 10.0 * s.dt();
+    assert!(
+        text.contains("raise material.ti to at least 0.04244"),
+        "{text}"
+    );
+    assert!((lightest - 0.04244).abs() < 1e-5, "{lightest}");
+    s.numerics.set_preset(Preset::Custom);
+    s.numerics.dt_over_tm = largest;
+    s.validate().unwrap();
+    s.numerics.dt_over_tm = largest + 1.0;
+    assert_eq!(s.validate().unwrap_err().key, "numerics.dt_over_tm");
+}
