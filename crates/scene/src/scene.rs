@@ -874,7 +874,14 @@ impl Scene {
         if !overdamped && dt > 0.1 * m.ti {
             // The largest step that resolves the inertia, in t_M (t_M = dt / dt_over_tm), and
             // the lightest particles that the scene's own step resolves.
-            let largest = (0.1 * m.ti * n.dt_over_tm / dt).floor();
+            let exact = 0.1 * m.ti * n.dt_over_tm / dt;
+            // Rounded down: to an integer, or below 1 to two significant digits.
+            let largest = if exact >= 1.0 {
+                exact.floor()
+            } else {
+                let scale = 10f64.powi(1 - exact.log10().floor() as i32);
+                (exact * scale).floor() / scale
+            };
             return Err(ValidationError::new(
                 "numerics.dt_over_tm",
                 format!(

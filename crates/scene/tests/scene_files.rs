@@ -532,4 +532,11 @@ fn too_light_particles_for_the_step_get_the_largest_step_that_works() {
     s.validate().unwrap();
     s.numerics.dt_over_tm = largest + 1.0;
     assert_eq!(s.validate().unwrap_err().key, "numerics.dt_over_tm");
+    // Below one t_M the suggestion keeps two significant digits (never `--dt-over-tm 0`):
+    // t_i = 1e-4 allows 0.1 t_i / t_M = 0.0942 t_M.
+    s.material.ti = 1e-4;
+    let text = s.validate().unwrap_err().to_string();
+    assert!(text.contains("--dt-over-tm 0.094)"), "{text}");
+    s.numerics.dt_over_tm = 0.094;
+    s.validate().unwrap();
 }
