@@ -28,6 +28,18 @@ pub enum ParticleScheme {
     Overdamped,
 }
 
+impl ParticleScheme {
+    /// The scheme's name as in a scene file and on the command line (`numerics.particle_scheme`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ParticleScheme::Gear => "gear",
+            ParticleScheme::Verlet => "verlet",
+            ParticleScheme::Scaled => "scaled",
+            ParticleScheme::Overdamped => "overdamped",
+        }
+    }
+}
+
 /// Update of the per-pair contact states (`delta`, `theta`), MODEL.md Eq. (B2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -36,6 +48,16 @@ pub enum ContactScheme {
     Explicit,
     /// An implicit update of the stiff spring-gap series element, meant for `dt >> t_M`.
     Implicit,
+}
+
+impl ContactScheme {
+    /// The scheme's name as in a scene file and on the command line (`numerics.contact_scheme`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactScheme::Explicit => "explicit",
+            ContactScheme::Implicit => "implicit",
+        }
+    }
 }
 
 /// Name of a numerics preset, the scene key `numerics.preset`.

@@ -848,7 +848,7 @@ impl Scene {
                     "= 0 (massless particles) needs numerics.particle_scheme = \"overdamped\" \
                      (--particle-scheme overdamped, or --preset overdamped), got \"{}\": the \
                      inertial schemes divide by the mass",
-                    format!("{:?}", n.particle_scheme).to_lowercase()
+                    n.particle_scheme.name()
                 ),
             ));
         }
@@ -894,8 +894,8 @@ impl Scene {
                     approx(0.1 * m.ti),
                     num(n.dt_over_tm),
                     num(largest),
-                    format!("{:?}", n.particle_scheme).to_lowercase(),
-                    format!("{:?}", n.contact_scheme).to_lowercase(),
+                    n.particle_scheme.name(),
+                    n.contact_scheme.name(),
                     num(largest),
                     approx(10.0 * dt)
                 ),

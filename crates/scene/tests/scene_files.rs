@@ -540,3 +540,26 @@ fn too_light_particles_for_the_step_get_the_largest_step_that_works() {
     s.numerics.dt_over_tm = 0.094;
     s.validate().unwrap();
 }
+
+/// The schemes' `name()` (used in messages that give flags to type) is their spelling in scene
+/// files and on the command line.
+#[test]
+fn scheme_names_are_their_scene_spelling() {
+    for p in [
+        ParticleScheme::Gear,
+        ParticleScheme::Verlet,
+        ParticleScheme::Scaled,
+        ParticleScheme::Overdamped,
+    ] {
+        assert_eq!(
+            serde_json::to_string(&p).unwrap(),
+            format!("\"{}\"", p.name())
+        );
+    }
+    for c in [ContactScheme::Explicit, ContactScheme::Implicit] {
+        assert_eq!(
+            serde_json::to_string(&c).unwrap(),
+            format!("\"{}\"", c.name())
+        );
+    }
+}
