@@ -129,6 +129,12 @@ impl TryFrom<CellRepr> for Cell {
 /// `(v mod l, k)` with `v + k l` in `[0, l)`.
 #[inline]
 fn wrap_coord(v: f64, l: f64) -> (f64, f64) {
+    // Fast path, the usual case of a particle that stayed in the box: no division, no `floor`
+    // (a library call on baseline x86-64); the same result as below, where `k = -floor(v/l)`
+    // is -0 (zero itself takes the general path, which turns -0 into +0).
+    if v > 0.0 && v < l {
+        return (v, -0.0);
+    }
     let mut k = -(v / l).floor();
     let mut w = v + k * l;
     if w < 0.0 {

@@ -83,17 +83,21 @@ fn cell_from_record(
     // 16 numbers: files of the first development builds, which also held the energy ledger
     // (a diagnostic of one session, ignored).
     // 14 numbers: a `scaled` run's, with the cell's kick mass last.
-    let (reach, offset_lo, wraps, strain_lo, rest) =
+    // The reach the cell is validated for is that of `scene`, the numerics this system runs
+    // with, not the one stored (`extra[0]`, the writer's): a packing prepared with one skin or
+    // cut-off and sheared with another (`--preset fast` on a `faithful` packing) must be checked
+    // against the range its neighbour search will use, here, with an error naming the keys.
+    let reach = scene.interaction_range();
+    let (offset_lo, wraps, strain_lo, rest) =
         if [CELL_EXTRA, CELL_EXTRA + 1, CELL_EXTRA + 3].contains(&r.extra.len()) {
             (
-                r.extra[0],
                 r.extra[1],
                 r.extra[2] as i64,
                 r.extra[3],
                 Some(&r.extra[4..CELL_EXTRA]),
             )
         } else if r.extra.is_empty() {
-            (scene.interaction_range(), 0.0, 0, 0.0, None)
+            (0.0, 0, 0.0, None)
         } else {
             return Err(bad(format!(
                 "cell.extra holds {} numbers; expected 0, {CELL_EXTRA} or {} (or {} from early \
@@ -109,6 +113,22 @@ fn cell_from_record(
         "gamma_dot": r.gamma_dot, "h_dot": r.height_rate,
         "strain": r.strain, "strain_lo": strain_lo,
     });
+    let shortest = r.lx.min(r.height).min(r.lz);
+    if shortest.is_finite() && shortest <= 2.0 * reach {
+        return Err(bad(format!(
+            "its cell ({:.4} x {:.4} x {:.4} d) is too small for the interaction range of these \
+             numerics: d_max + numerics.cutoff + numerics.skin = {:.4} + {} + {} = {reach:.4} d \
+             must stay below half of every side ({:.4} d); use a smaller --skin or --cutoff, or \
+             prepare a larger packing",
+            r.lx,
+            r.height,
+            r.lz,
+            scene.material.size_distribution.max_diameter(),
+            scene.numerics.cutoff,
+            scene.numerics.skin,
+            0.5 * shortest
+        )));
+    }
     let cell: Cell = serde_json::from_value(value).map_err(|e| bad(format!("cell: {e}")))?;
     let kick_cell_mass = (r.extra.len() == CELL_EXTRA + 1).then(|| r.extra[CELL_EXTRA]);
     let extra = rest.map(|x| {

@@ -38,16 +38,23 @@ enum Command {
     TwoBody(cmd::two_body::Args),
 }
 
+/// Stack of the worker threads that run a subcommand (the main thread's usual 8 MiB).
+const WORKER_STACK_BYTES: usize = 8 << 20;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Run(args) => cmd::run::run(args),
-        Command::Scene(args) => cmd::scene::run(args),
-        Command::Prepare(args) => cmd::prepare::run(args),
-        Command::Shear(args) => cmd::shear::run(args),
-        Command::Analyze(args) => cmd::analyze::run(args),
-        Command::Timescales(args) => cmd::timescales::run(args),
-        Command::TwoBody(args) => cmd::two_body::run(args),
+    // The subcommand runs on a worker of its own rayon pool (RAYON_NUM_THREADS threads, or one
+    // per core), so that the parallel loops of every step start on a worker: from the main
+    // thread each loop is a hand-over to the pool and back, and with one thread that put the
+    // worker to sleep and woke it again several times a step (7 % of a normal-only N = 1000 step
+    // in context switches and rayon's idle spinning, docs/performance.md). The same loops are
+    // split the same way, so results are unchanged. If no pool can be built, the work runs here.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .stack_size(WORKER_STACK_BYTES)
+        .build();
+    let result = match pool {
+        Ok(pool) => pool.install(|| run_command(&cli.command)),
+        Err(_) => run_command(&cli.command),
     };
     match result.and_then(|text| output::print_stdout(&text)) {
         Ok(()) => ExitCode::SUCCESS,
@@ -62,5 +69,18 @@ fn main() -> ExitCode {
             let _ = writeln!(std::io::stderr(), "{msg}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Runs one subcommand: its text for stdout, or its error.
+fn run_command(command: &Command) -> cmd::CmdResult {
+    match command {
+        Command::Run(args) => cmd::run::run(args),
+        Command::Scene(args) => cmd::scene::run(args),
+        Command::Prepare(args) => cmd::prepare::run(args),
+        Command::Shear(args) => cmd::shear::run(args),
+        Command::Analyze(args) => cmd::analyze::run(args),
+        Command::Timescales(args) => cmd::timescales::run(args),
+        Command::TwoBody(args) => cmd::two_body::run(args),
     }
 }

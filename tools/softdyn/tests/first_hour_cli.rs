@@ -776,6 +776,71 @@ fn a_missing_checkpoint_is_told_apart_from_a_run_killed_early() {
     );
 }
 
+/// A packing sheared with a larger skin than it was prepared with (`--preset fast` on a
+/// `faithful` packing: 0.15 against 0.1) runs: its cell is checked against the range of the
+/// numerics it runs with, not the one stored in the file (this was an "internal error of the
+/// neighbour search"). A skin the cell cannot hold is refused before any step, naming the keys.
+#[test]
+fn a_packing_is_sheared_with_the_range_of_the_shear_numerics() {
+    let dir = workdir("other-skin");
+    let (_, packing, _) = packing();
+    let stored = read_json(packing)["scene"]["numerics"]["skin"]
+        .as_f64()
+        .expect("skin");
+    let larger = format!("{}", stored + 0.2);
+    let (text, _) = ok(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            path_str(packing),
+            "--skin",
+            &larger,
+            "--max-steps",
+            "20",
+            "--out",
+            "run",
+        ],
+    );
+    has(&text, &["20 steps"], &["internal error"]);
+    // A cell compressed below its loose box's side (squeezed to 3.5 d high against Lx = Lz =
+    // 4.17 d, the particles with it): a skin of 0.4 passes the scene's check of the loose box, 2 x 1.85 = 3.7 d < 4.17 d, but
+    // not the cell's height.
+    edited_packing(&dir, "low.json", |v| {
+        let scale = 3.5 / v["cell"]["height"].as_f64().expect("height");
+        v["cell"]["height"] = serde_json::json!(3.5);
+        for p in v["particles"].as_array_mut().expect("particles") {
+            let y = p["position"][1].as_f64().expect("y");
+            p["position"][1] = serde_json::json!(y * scale);
+        }
+    });
+    let err = fails(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            "low.json",
+            "--skin",
+            "0.4",
+            "--out",
+            "run2",
+        ],
+    );
+    has(
+        &err,
+        &[
+            "too small for the interaction range",
+            "numerics.skin",
+            "--skin",
+        ],
+        &["internal error", "panicked"],
+    );
+    assert!(
+        !dir.join("run2").exists(),
+        "a refused start leaves no folder"
+    );
+}
+
 #[test]
 fn skin_zero_is_refused_once_with_one_range() {
     let dir = workdir("skin");
