@@ -10,6 +10,7 @@ use nalgebra::Vector3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::cell::{Cell, Snapshot};
 use crate::convert::cube;
@@ -66,6 +67,9 @@ impl NeighbourParams {
     }
 }
 
+/// The next [`VerletList::generation`] (process-wide, so that no two builds share one).
+static NEXT_GENERATION: AtomicU64 = AtomicU64::new(1);
+
 /// A Verlet list of candidate pairs, sorted by `(i, j)`, with what it needs to know when to
 /// rebuild.
 #[derive(Clone, Debug)]
@@ -78,6 +82,8 @@ pub struct VerletList {
     /// Largest diameter at the last build.
     d_max: f64,
     builds: u64,
+    /// Identifier of the current pair set, unique in the process (see [`VerletList::generation`]).
+    generation: u64,
     aabbs: Vec<Aabb>,
     ghosts: Vec<(u32, Vector3<f64>)>,
     ghost_aabbs: Vec<Aabb>,
@@ -142,6 +148,7 @@ impl VerletList {
             snapshot: cell.snapshot(),
             d_max: 0.0,
             builds: 0,
+            generation: 0,
             aabbs: Vec::new(),
             ghosts: Vec::new(),
             ghost_aabbs: Vec::new(),
@@ -174,6 +181,7 @@ impl VerletList {
         self.d_max = d_max;
         self.snapshot = cell.snapshot();
         self.builds += 1;
+        self.generation = NEXT_GENERATION.fetch_add(1, Ordering::Relaxed);
 
         // AABB half-widths w_i = R_i + (cutoff + skin)/2: two boxes overlap iff every component
         // of the centre distance is <= R_i + R_j + cutoff + skin (necessary for the sphere test).
@@ -319,6 +327,12 @@ impl VerletList {
     /// Number of builds so far (1 after [`VerletList::build`]).
     pub fn builds(&self) -> u64 {
         self.builds
+    }
+    /// Identifier of the current pair set, unique in the process: it changes at every build
+    /// and rebuild (a clone keeps it, with the same pairs), so an observer that indexes
+    /// [`VerletList::pairs`] by slot knows when its slots are stale.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
     /// Number of particles the list was built for.
     pub fn particle_count(&self) -> usize {

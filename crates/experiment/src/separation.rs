@@ -83,7 +83,7 @@ impl SeparationRow {
 }
 
 /// The set `S0` of a shear run and the largest gap each of its pairs has reached.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct SeparationTracker {
     h0: f64,
     cutoff: f64,
@@ -93,6 +93,22 @@ pub struct SeparationTracker {
     max_gap: Vec<f64>,
     /// Above this gap measure every threshold is passed: the pair needs no more checks.
     saturation: f64,
+    /// Slot of each pair of `S0` in the neighbour list of generation `slots_generation`
+    /// (`None`: not listed), so that a step's update reads `|S0|` pair states instead of
+    /// merging `S0` with the whole list; a cache, rebuilt when the list's generation changes.
+    slots: Vec<Option<usize>>,
+    slots_generation: Option<u64>,
+}
+
+/// Trackers are equal when their `S0` and largest gaps are (the slot cache is not compared).
+impl PartialEq for SeparationTracker {
+    fn eq(&self, other: &Self) -> bool {
+        self.h0 == other.h0
+            && self.cutoff == other.cutoff
+            && self.pairs == other.pairs
+            && self.max_gap == other.max_gap
+            && self.saturation == other.saturation
+    }
 }
 
 /// `(delta_n, load-bearing)` of a pair state with gap `h` and branch `l`:
@@ -109,11 +125,12 @@ fn normal_state(
     let (ri, rj) = (p.radius[i], p.radius[j]);
     let d_ij = harmonic_diameter(ri, rj).ok()?;
     let delta_n = branch.norm() - (ri + rj) - h;
-    let force = material.elastic_normal_force(h, delta_n, d_ij);
-    Some((
-        delta_n,
-        -force > LOAD_BEARING_FRACTION * material.f_conf(d_ij),
-    ))
+    // `k delta_n` has the sign of `delta_n` (`k = E a >= 0`): only a compressed pair can bear
+    // the load, and only its force is evaluated.
+    let bearing = delta_n < 0.0
+        && -material.elastic_normal_force(h, delta_n, d_ij)
+            > LOAD_BEARING_FRACTION * material.f_conf(d_ij);
+    Some((delta_n, bearing))
 }
 
 impl SeparationTracker {
@@ -139,6 +156,8 @@ impl SeparationTracker {
             pairs,
             max_gap,
             saturation: (10.0 * h0).max(cutoff),
+            slots: Vec::new(),
+            slots_generation: None,
         }
     }
 
@@ -205,41 +224,41 @@ impl SeparationTracker {
         self.pairs.iter().copied().zip(self.max_gap.iter().copied())
     }
 
-    /// Updates the largest gaps with the current state of `sim` (call after every step): one
-    /// merge of `S0` with the interacting pairs (both sorted), and a minimum-image distance for
-    /// the pairs of `S0` outside the cut-off that have not yet passed every threshold.
+    /// Updates the largest gaps with the current state of `sim` (call after every step): the
+    /// gap of each pair of `S0` that interacts, read by its slot in the neighbour list (the
+    /// slots found by one merge of `S0` with the list when the list was rebuilt), and a
+    /// minimum-image distance for the pairs of `S0` outside the cut-off that have not yet
+    /// passed every threshold.
     pub fn update(&mut self, sim: &Simulation) {
+        let (listed, generation) = sim.listed_pairs();
+        if self.slots_generation != Some(generation) {
+            self.slots = locate(&self.pairs, listed);
+            self.slots_generation = Some(generation);
+        }
         let (cell, p) = (sim.cell(), sim.particles());
         let saturation = self.saturation;
-        let outside = |id: PairId, max: &mut f64| {
-            if *max > saturation {
-                return;
-            }
-            let (i, j) = id.indices();
-            let l = cell.min_image(&p.position[i], &p.position[j]).l;
-            let s = l.norm() - p.radius[i] - p.radius[j];
-            if s > *max {
-                *max = s;
-            }
-        };
         let (pairs, max_gap) = (&self.pairs, &mut self.max_gap);
-        let mut k = 0;
-        sim.for_each_pair_gap(|id, gap, _| {
-            while k < pairs.len() && pairs[k] < id {
-                outside(pairs[k], &mut max_gap[k]);
-                k += 1;
-            }
-            if k < pairs.len() && pairs[k] == id {
-                if gap > max_gap[k] {
-                    max_gap[k] = gap;
+        sim.for_each_slot_gap(&self.slots, |k, gap| {
+            let max = &mut max_gap[k];
+            match gap {
+                Some(gap) => {
+                    if gap > *max {
+                        *max = gap;
+                    }
                 }
-                k += 1;
+                None => {
+                    if *max > saturation {
+                        return;
+                    }
+                    let (i, j) = pairs[k].indices();
+                    let l = cell.min_image(&p.position[i], &p.position[j]).l;
+                    let s = l.norm() - p.radius[i] - p.radius[j];
+                    if s > *max {
+                        *max = s;
+                    }
+                }
             }
         });
-        while k < pairs.len() {
-            outside(pairs[k], &mut max_gap[k]);
-            k += 1;
-        }
     }
 
     /// The separation columns at the current state of `sim` (the largest gaps as of the last
@@ -282,6 +301,19 @@ impl SeparationTracker {
             coordination: 2.0 * bearing_all as f64 / sim.particles().len().max(1) as f64,
         }
     }
+}
+
+/// The slot of each of `pairs` in `listed` (both sorted by `(i, j)`), `None` where absent.
+fn locate(pairs: &[PairId], listed: &[PairId]) -> Vec<Option<usize>> {
+    let mut slots = Vec::with_capacity(pairs.len());
+    let mut k = 0;
+    for id in pairs {
+        while k < listed.len() && listed[k] < *id {
+            k += 1;
+        }
+        slots.push((k < listed.len() && listed[k] == *id).then_some(k));
+    }
+    slots
 }
 
 /// Median of `xs` (the mean of the two middle values for an even count; 0 when empty).

@@ -257,6 +257,34 @@ impl Simulation {
         }
     }
 
+    /// The neighbour list's pairs in slot order, sorted by `(i, j)` (interacting or within the
+    /// skin), and the list's generation: slots stay valid while the generation does not change.
+    pub fn listed_pairs(&self) -> (&[PairId], u64) {
+        with_system!(self, s => (s.listed_pairs(), s.list_generation()))
+    }
+
+    /// Calls `visit(k, gap)` for each `slots[k]`: the gap `h` (in `d`) of the listed pair in that
+    /// slot of [`Simulation::listed_pairs`] if it interacts, `None` if it does not or if the
+    /// slot is `None`.
+    pub fn for_each_slot_gap(
+        &self,
+        slots: &[Option<usize>],
+        mut visit: impl FnMut(usize, Option<f64>),
+    ) {
+        match self {
+            Simulation::Normal(s) => {
+                for (k, slot) in slots.iter().enumerate() {
+                    visit(k, slot.and_then(|j| s.pair_state_in_slot(j)).map(|t| t.gap));
+                }
+            }
+            Simulation::Full(s) => {
+                for (k, slot) in slots.iter().enumerate() {
+                    visit(k, slot.and_then(|j| s.pair_state_in_slot(j)).map(|t| t.gap));
+                }
+            }
+        }
+    }
+
     /// What the force balance of the overdamped scheme took (zeros with the inertial schemes;
     /// counts since this system was built).
     pub fn balance_stats(&self) -> softdyn_integrator::BalanceStats {

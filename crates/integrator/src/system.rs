@@ -767,6 +767,24 @@ impl<M: ContactModel> System<M> {
             .collect()
     }
 
+    /// The neighbour list's pairs, sorted by `(i, j)`: the interacting ones and those within
+    /// the skin. Slot `k` of this slice is slot `k` of [`System::pair_state_in_slot`].
+    pub fn listed_pairs(&self) -> &[PairId] {
+        self.list.pairs()
+    }
+
+    /// [`VerletList::generation`] of the neighbour list: the slots of
+    /// [`System::listed_pairs`] stay valid while it does not change.
+    pub fn list_generation(&self) -> u64 {
+        self.list.generation()
+    }
+
+    /// The state of the listed pair in slot `k`, if it interacts (within the cut-off).
+    #[inline]
+    pub fn pair_state_in_slot(&self, k: usize) -> Option<&M::State> {
+        self.states.get(k)?.as_ref().map(|t| &t.state)
+    }
+
     /// Calls `visit(id, state)` for every interacting pair (within the cut-off), in `(i, j)`
     /// order, without allocating: the per-step pass of observers such as the shear run's
     /// tracking of the initially load-bearing pairs.
