@@ -271,18 +271,11 @@ impl Simulation {
         slots: &[Option<usize>],
         mut visit: impl FnMut(usize, Option<f64>),
     ) {
-        match self {
-            Simulation::Normal(s) => {
-                for (k, slot) in slots.iter().enumerate() {
-                    visit(k, slot.and_then(|j| s.pair_state_in_slot(j)).map(|t| t.gap));
-                }
+        with_system!(self, s => {
+            for (k, slot) in slots.iter().enumerate() {
+                visit(k, slot.and_then(|j| s.pair_state_in_slot(j)).map(|t| t.gap));
             }
-            Simulation::Full(s) => {
-                for (k, slot) in slots.iter().enumerate() {
-                    visit(k, slot.and_then(|j| s.pair_state_in_slot(j)).map(|t| t.gap));
-                }
-            }
-        }
+        })
     }
 
     /// What the force balance of the overdamped scheme took (zeros with the inertial schemes;

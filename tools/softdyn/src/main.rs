@@ -46,9 +46,10 @@ fn main() -> ExitCode {
     // The subcommand runs on a worker of its own rayon pool (RAYON_NUM_THREADS threads, or one
     // per core), so that the parallel loops of every step start on a worker: from the main
     // thread each loop is a hand-over to the pool and back, and with one thread that put the
-    // worker to sleep and woke it again several times a step (7 % of a normal-only N = 1000 step
-    // in context switches and rayon's idle spinning, docs/performance.md). The same loops are
-    // split the same way, so results are unchanged. If no pool can be built, the work runs here.
+    // worker to sleep and woke it again several times a step (at the paper's step a fifth to a
+    // third of a one-thread shear's CPU went to context switches and rayon's idle spinning,
+    // docs/performance.md). The same loops are split the same way, so results are unchanged.
+    // If no pool can be built, the work runs here.
     let pool = rayon::ThreadPoolBuilder::new()
         .stack_size(WORKER_STACK_BYTES)
         .build();
