@@ -24,7 +24,7 @@
 
 use crate::simulation::Simulation;
 use nalgebra::Vector3;
-use softdyn_cell::PairId;
+use softdyn_cell::{PairId, match_pairs};
 use softdyn_contact::{Material, harmonic_diameter};
 use softdyn_scene::TrackedPairRecord;
 
@@ -232,7 +232,7 @@ impl SeparationTracker {
     pub fn update(&mut self, sim: &Simulation) {
         let (listed, generation) = sim.listed_pairs();
         if self.slots_generation != Some(generation) {
-            self.slots = locate(&self.pairs, listed);
+            self.slots = match_pairs(listed, &self.pairs);
             self.slots_generation = Some(generation);
         }
         let (cell, p) = (sim.cell(), sim.particles());
@@ -301,19 +301,6 @@ impl SeparationTracker {
             coordination: 2.0 * bearing_all as f64 / sim.particles().len().max(1) as f64,
         }
     }
-}
-
-/// The slot of each of `pairs` in `listed` (both sorted by `(i, j)`), `None` where absent.
-fn locate(pairs: &[PairId], listed: &[PairId]) -> Vec<Option<usize>> {
-    let mut slots = Vec::with_capacity(pairs.len());
-    let mut k = 0;
-    for id in pairs {
-        while k < listed.len() && listed[k] < *id {
-            k += 1;
-        }
-        slots.push((k < listed.len() && listed[k] == *id).then_some(k));
-    }
-    slots
 }
 
 /// Median of `xs` (the mean of the two middle values for an even count; 0 when empty).

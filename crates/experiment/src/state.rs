@@ -16,7 +16,7 @@
 use crate::error::ExperimentError;
 use crate::simulation::{AnyPair, Simulation};
 use nalgebra::{Matrix3, Vector3};
-use softdyn_cell::{Cell, PairId};
+use softdyn_cell::{Cell, CellError, PairId};
 use softdyn_contact::FullState;
 use softdyn_integrator::{
     CellDrive, Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, Particles,
@@ -113,12 +113,11 @@ fn cell_from_record(
         "gamma_dot": r.gamma_dot, "h_dot": r.height_rate,
         "strain": r.strain, "strain_lo": strain_lo,
     });
-    let shortest = r.lx.min(r.height).min(r.lz);
-    if shortest.is_finite() && shortest <= 2.0 * reach {
+    if let Err(CellError::BoxTooSmall { required, .. }) = Cell::new(r.lx, r.height, r.lz, reach) {
         return Err(bad(format!(
             "its cell ({:.4} x {:.4} x {:.4} d) is too small for the interaction range of these \
              numerics: d_max + numerics.cutoff + numerics.skin = {:.4} + {} + {} = {reach:.4} d \
-             must stay below half of every side ({:.4} d); use a smaller --skin or --cutoff, or \
+             needs every side longer than {required:.4} d; use a smaller --skin or --cutoff, or \
              prepare a larger packing",
             r.lx,
             r.height,
@@ -126,7 +125,6 @@ fn cell_from_record(
             scene.material.size_distribution.max_diameter(),
             scene.numerics.cutoff,
             scene.numerics.skin,
-            0.5 * shortest
         )));
     }
     let cell: Cell = serde_json::from_value(value).map_err(|e| bad(format!("cell: {e}")))?;
