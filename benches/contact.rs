@@ -71,6 +71,7 @@ fn pairs(material: &Material) -> (Vec<Kinematics>, Vec<FullState>) {
             delta_t: dt - m * dt.dot(&m),
             theta: rng.vector(1e-3),
             branch: old_branch,
+            gap_rate: 0.0,
         });
     }
     (kins, states)
@@ -124,6 +125,7 @@ fn contact(c: &mut Criterion) {
         .map(|s| NormalState {
             gap: s.gap,
             branch: s.branch,
+            gap_rate: 0.0,
         })
         .collect();
     bench_model(

@@ -13,6 +13,10 @@ const H_SEARCH_MAX: f64 = 1e8;
 /// Iteration cap of the safeguarded Newton solver.
 const MAX_ITERATIONS: usize = 200;
 
+/// Evaluations of the Newton solve started from the predicted gap
+/// ([`Law::solve_fixed_geometry`]) before the bracketed solve from `h_prev` takes over.
+const PREDICTED_EVALUATIONS: usize = 3;
+
 /// Material constants with the derived coefficients the kernels need.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Law {
@@ -197,16 +201,44 @@ impl Law {
     /// (same bracket, same fallbacks), converged when the residual is below `1e-10 h` (the
     /// Newton error is then below it too, since `g' = 1 - dt v_n' >= 1` near the root), and
     /// returning the normal parts of its last evaluation, at the root, so that the response
-    /// needs no other. Typically two evaluations (at `h_prev` and after one Newton step).
+    /// needs no other.
+    ///
+    /// With a nonzero `rate_hint` (the gap rate the pair's last implicit update found), Newton
+    /// first starts from the constant-rate prediction `h_prev + dt rate_hint`, which is
+    /// `O(dt^2 dv/dt)` from the root where the pair evolves smoothly: converged to the same test
+    /// within [`PREDICTED_EVALUATIONS`] evaluations (two, nearly always: the prediction and
+    /// one Newton step) it is returned, else the bracketed solve from `h_prev` runs as without
+    /// a hint (three evaluations where the gap moves, two where it hardly does). A root it
+    /// returns is a root of the same equation: the hint moves where the solve starts, never
+    /// what it solves. Measured at N = 1000, `40 t_M`: 2.9 -> 2.1 (`h0 = 5e-2`) and 2.5 ->
+    /// 2.0 (`2e-3`) evaluations per pair update (`docs/performance.md`).
     #[inline]
     pub(crate) fn solve_fixed_geometry(
         &self,
         h_prev: f64,
+        rate_hint: f64,
         c: f64,
         d: f64,
         f_conf: f64,
         dt: f64,
     ) -> Result<(f64, ImplicitParts), &'static str> {
+        let h_pred = h_prev + dt * rate_hint;
+        if rate_hint != 0.0 && h_pred > 0.0 && h_pred.is_finite() {
+            let mut h = h_pred;
+            for k in 0..PREDICTED_EVALUATIONS {
+                let (p, dv) = self.parts_fixed_geometry(h, c, d, f_conf);
+                let g = h - h_prev - dt * p.p.v_n;
+                if g.abs() <= 1e-10 * h {
+                    return Ok((h, p));
+                }
+                let dg = 1.0 - dt * dv;
+                let next = h - g / dg;
+                if k + 1 == PREDICTED_EVALUATIONS || !(dg > 0.0 && next > 0.0 && next.is_finite()) {
+                    break;
+                }
+                h = next;
+            }
+        }
         let (p0, dv0) = self.parts_fixed_geometry(h_prev, c, d, f_conf);
         let v0 = p0.p.v_n;
         if !v0.is_finite() {
@@ -479,24 +511,45 @@ mod tests {
         }
     }
 
+    /// The implicit update's solve converges to a root of `h - h_prev - dt v(h) = 0` between
+    /// `h_prev` and the fixed point, with the parts at that root; a rate hint moves where the
+    /// solve starts, not the root: from the exact rate, a rate off by 1 % or 50 %, the wrong
+    /// sign, a rate a million times too large or small, or an absurd absolute one, it returns
+    /// the root of the hint-free solve to its tolerance.
     #[test]
-    fn fixed_geometry_solver_converges_within_its_bracket() {
+    fn fixed_geometry_solver_converges_within_its_bracket_from_any_rate_hint() {
         let l = law(1e-3, 2e-3, 8.0);
         for &c in &[-0.01, 0.0, 0.002, 0.05, 0.2] {
             for &h_prev in &[1e-3, 2e-3, 0.01, 0.1] {
                 for &dt in &[1e-6, 1e-3, 1.0, 1e3] {
-                    let (h, ip) = l.solve_fixed_geometry(h_prev, c, 1.0, 1.0, dt).unwrap();
-                    let p = ip.p;
-                    let (v, dv) = l.rate_fixed_geometry(h, c, 1.0, 1.0);
-                    let g = h - h_prev - dt * v;
-                    let err = (g / (1.0 - dt * dv)).abs();
-                    assert!(err <= 1e-9 * h, "c {c} h_prev {h_prev} dt {dt}: err {err}");
-                    let v0 = l.rate_fixed_geometry(h_prev, c, 1.0, 1.0).0;
-                    assert!((h - h_prev) * v0 >= 0.0);
-                    assert!(v * v0 >= 0.0);
-                    // The parts returned are those at the root.
-                    let q = l.parts_fixed_geometry(h, c, 1.0, 1.0).0.p;
-                    assert_eq!((p.a, p.zeta, p.v_n), (q.a, q.zeta, q.v_n));
+                    let (root, _) = l
+                        .solve_fixed_geometry(h_prev, 0.0, c, 1.0, 1.0, dt)
+                        .unwrap();
+                    let exact = (root - h_prev) / dt;
+                    let hints = [0.0, 1.0, 1.01, 0.5, -1.0, 1e6, 1e-6].map(|f| f * exact);
+                    for hint in hints.into_iter().chain([1.0, -1.0]) {
+                        let case = format!("c {c} h_prev {h_prev} dt {dt} hint {hint}");
+                        let (h, ip) = l
+                            .solve_fixed_geometry(h_prev, hint, c, 1.0, 1.0, dt)
+                            .unwrap();
+                        let (v, dv) = l.rate_fixed_geometry(h, c, 1.0, 1.0);
+                        let err = ((h - h_prev - dt * v) / (1.0 - dt * dv)).abs();
+                        assert!(err <= 1e-9 * h, "{case}: err {err}");
+                        assert!(
+                            (h - root).abs() <= 2e-9 * root,
+                            "{case}: {h} against {root}"
+                        );
+                        let v0 = l.rate_fixed_geometry(h_prev, c, 1.0, 1.0).0;
+                        assert!((h - h_prev) * v0 >= 0.0, "{case}");
+                        assert!(v * v0 >= 0.0, "{case}");
+                        // The parts returned are those at the root.
+                        let q = l.parts_fixed_geometry(h, c, 1.0, 1.0).0.p;
+                        assert_eq!(
+                            (ip.p.a, ip.p.zeta, ip.p.v_n),
+                            (q.a, q.zeta, q.v_n),
+                            "{case}"
+                        );
+                    }
                 }
             }
         }

@@ -350,6 +350,11 @@ pub struct NormalState {
     pub gap: f64,
     /// Branch vector `l` of the last update.
     pub branch: Vector3<f64>,
+    /// Gap rate `dh/dt` found by the last implicit update (0 after any other): the next
+    /// implicit update starts its Newton solve at `h + dt gap_rate` ([`Scheme::Implicit`]).
+    /// It changes where the solve starts, not the root it converges to.
+    #[serde(default)]
+    pub gap_rate: f64,
 }
 
 impl PairState for NormalState {
@@ -363,12 +368,14 @@ impl PairState for NormalState {
         NormalState {
             gap: self.gap,
             branch: -self.branch,
+            gap_rate: self.gap_rate,
         }
     }
     fn rotated(&self, rotation: &Rotation3<f64>) -> Self {
         NormalState {
             gap: self.gap,
             branch: rotation * self.branch,
+            gap_rate: self.gap_rate,
         }
     }
 }
@@ -384,6 +391,11 @@ pub struct FullState {
     pub theta: Vector3<f64>,
     /// Branch vector `l` of the last update.
     pub branch: Vector3<f64>,
+    /// Gap rate `dh/dt` found by the last implicit update (0 after any other): the next
+    /// implicit update starts its Newton solve at `h + dt gap_rate` ([`Scheme::Implicit`]).
+    /// It changes where the solve starts, not the root it converges to.
+    #[serde(default)]
+    pub gap_rate: f64,
 }
 
 impl FullState {
@@ -407,6 +419,7 @@ impl PairState for FullState {
             delta_t: -self.delta_t,
             theta: -self.theta,
             branch: -self.branch,
+            gap_rate: self.gap_rate,
         }
     }
     fn rotated(&self, rotation: &Rotation3<f64>) -> Self {
@@ -415,6 +428,7 @@ impl PairState for FullState {
             delta_t: rotation * self.delta_t,
             theta: rotation * self.theta,
             branch: rotation * self.branch,
+            gap_rate: self.gap_rate,
         }
     }
 }
@@ -517,11 +531,12 @@ fn check_dt(dt: f64) -> Result<(), ContactError> {
 fn implicit_gap(
     law: &Law,
     h_prev: f64,
+    rate_hint: f64,
     geo: &Geometry,
     dt: f64,
 ) -> Result<(f64, ImplicitParts), ContactError> {
     let c = geo.r - geo.radius_sum;
-    law.solve_fixed_geometry(h_prev, c, geo.d, geo.f_conf, dt)
+    law.solve_fixed_geometry(h_prev, rate_hint, c, geo.d, geo.f_conf, dt)
         .map_err(|reason| ContactError::ImplicitNoSolution {
             h_previous: h_prev,
             dt,
@@ -664,7 +679,7 @@ impl NormalModel {
         let (geo, _) = lean_geometry(law, kin)?;
         let h_prev = state.gap;
         check_gap(h_prev, h_prev, &geo, dt)?;
-        let (h, ip) = implicit_gap(law, h_prev, &geo, dt)?;
+        let (h, ip) = implicit_gap(law, h_prev, state.gap_rate, &geo, dt)?;
         check_gap(h, h_prev, &geo, dt)?;
         let n = geo.n;
         let u_n = (kin.velocity_j - kin.velocity_i).dot(&n);
@@ -711,6 +726,7 @@ impl NormalModel {
         let response = response.check_finite(dt)?;
         state.gap = h;
         state.branch = kin.branch;
+        state.gap_rate = p.v_n;
         Ok(response)
     }
 
@@ -797,6 +813,7 @@ impl NormalModel {
         let u_n = if dt > 0.0 { (r - r_old) / dt } else { 0.0 };
         let response = self.respond(&geo, h, u_n, dt)?;
         state.gap = h;
+        state.gap_rate = 0.0;
         state.branch = n * r;
         Ok(response)
     }
@@ -820,6 +837,7 @@ impl ContactModel for NormalModel {
         Ok(NormalState {
             gap: h,
             branch: kin.branch,
+            gap_rate: 0.0,
         })
     }
 
@@ -855,6 +873,7 @@ impl ContactModel for NormalModel {
         let u_n = (kin.velocity_j - kin.velocity_i).dot(&geo.n);
         let response = self.respond(&geo, h, u_n, dt)?;
         state.gap = h;
+        state.gap_rate = 0.0;
         state.branch = kin.branch;
         Ok(response)
     }
@@ -1001,7 +1020,7 @@ impl FullModel {
         };
         let u_n = u.dot(&n);
         let d_omega = kin.spin_j - kin.spin_i;
-        let (h, ip) = implicit_gap(law, h_prev, &geo, dt)?;
+        let (h, ip) = implicit_gap(law, h_prev, state.gap_rate, &geo, dt)?;
         check_gap(h, h_prev, &geo, dt)?;
         let p = ip.p;
         // Relaxation rates at the new state: k/lambda = k h / (pi eta d s) (sliding, twist),
@@ -1096,6 +1115,7 @@ impl FullModel {
             delta_t,
             theta,
             branch: kin.branch,
+            gap_rate: p.v_n,
         };
         Ok(response)
     }
@@ -1198,6 +1218,7 @@ impl ContactModel for FullModel {
             delta_t: Vector3::zeros(),
             theta: Vector3::zeros(),
             branch: kin.branch,
+            gap_rate: 0.0,
         })
     }
 
@@ -1263,6 +1284,7 @@ impl ContactModel for FullModel {
             delta_t,
             theta,
             branch: kin.branch,
+            gap_rate: 0.0,
         };
         Ok(response)
     }

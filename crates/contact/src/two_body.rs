@@ -468,6 +468,7 @@ fn run_quasi_static(
         let state = NormalState {
             gap: s.h,
             branch: Vector3::new(s.r, 0.0, 0.0),
+            gap_rate: 0.0,
         };
         let resp = model.evaluate(&state, &Kinematics::at_rest(state.branch, RADIUS, RADIUS))?;
         pre_jump = Some(sample(0.0, &resp, -1.0));
@@ -476,6 +477,7 @@ fn run_quasi_static(
     let mut state = NormalState {
         gap: h_start,
         branch: Vector3::new(2.0 * RADIUS + h_start + delta_n, 0.0, 0.0),
+        gap_rate: 0.0,
     };
     let mut resp = model.evaluate(&state, &Kinematics::at_rest(state.branch, RADIUS, RADIUS))?;
     let mut rec = Recorder::new(cfg, Snapshot::new(0.0, &resp, load, 0.0));
@@ -536,6 +538,7 @@ fn run_inertial(cfg: &TwoBodyConfig, model: &NormalModel) -> Result<TwoBodyOutco
     let mut state = NormalState {
         gap: h_start,
         branch: Vector3::new(r, 0.0, 0.0),
+        gap_rate: 0.0,
     };
     let mut resp = model.evaluate(&state, &kinematics(r, w))?;
     let mut f_ext = force_at(0.0);

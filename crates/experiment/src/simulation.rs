@@ -127,6 +127,7 @@ fn to_normal(p: &AnyPair) -> StoredPair<softdyn_contact::NormalState> {
         state: softdyn_contact::NormalState {
             gap: p.state.gap,
             branch: p.state.branch,
+            gap_rate: p.state.gap_rate,
         },
     }
 }
@@ -139,6 +140,7 @@ fn to_full(p: &StoredPair<softdyn_contact::NormalState>) -> AnyPair {
             delta_t: Vector3::zeros(),
             theta: Vector3::zeros(),
             branch: p.state.branch,
+            gap_rate: p.state.gap_rate,
         },
     }
 }

@@ -179,6 +179,7 @@ impl Simulation {
                     delta_t: a3(&s.delta_t),
                     theta: a3(&s.theta),
                     branch: a3(&s.branch),
+                    gap_rate: s.gap_rate,
                 }
             })
             .collect();
@@ -279,6 +280,7 @@ impl Simulation {
                     delta_t: v3(r.delta_t),
                     theta: v3(r.theta),
                     branch,
+                    gap_rate: r.gap_rate,
                 },
             } as AnyPair);
         }

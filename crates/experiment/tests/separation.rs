@@ -44,6 +44,7 @@ fn two_pairs_and(movers: &[(Vector3<f64>, Vector3<f64>)]) -> Simulation {
         state: NormalState {
             gap: sc.h,
             branch: cell.min_image(&positions[i], &positions[j]).l,
+            gap_rate: 0.0,
         },
     };
     let numerics = Numerics {

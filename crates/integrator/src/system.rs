@@ -57,15 +57,19 @@ pub const SCALED_THETA: f64 = 1.6;
 /// only as a safety net, where the bound passes 2.8.
 pub const SCALED_THETA_TRANSLATION: f64 = 2.8;
 
-/// `tanh(y) / y` by its [2/2] Padé form `(15 + y^2) / (15 + 6 y^2)` (within 0.2 % for
+/// `tanh(y) / y` by its [2/2] Padé form `(15 + y^2) / (15 + 6 y^2)` (within 0.3 % for
 /// `y <= 1.5`, above it beyond, so conservative): the stiffness over one step of a spring `k`
 /// in series with a dashpot that relaxes it at rate `c`, relative to `k`, with `y = c dt / 2`
 /// (it folds in the relaxation factor `e^{-c dt}` of the pair update and the Verlet limit of a
 /// Maxwell element, `k dt^2 w(c dt) / m < 2 (1 + e^{-c dt})`).
+/// Evaluated at `y = x / f` (`x = k dt / 2`, `f` the dashpot's friction) without forming
+/// `y`: `(15 f^2 + x^2) / (15 f^2 + 6 x^2)`, one division instead of two (and the limit 1/6
+/// where `f = 0`).
 #[inline(always)]
-fn relaxed_stiffness(y: f64) -> f64 {
-    let y2 = y * y;
-    (15.0 + y2) / (15.0 + 6.0 * y2)
+fn relaxed_stiffness(x: f64, f: f64) -> f64 {
+    let x2 = x * x;
+    let f2 = 15.0 * f * f;
+    (f2 + x2) / (f2 + 6.0 * x2)
 }
 
 /// Gershgorin row sums of one pair's stiffness over a step of `dt`, `[translation of i and
@@ -86,10 +90,11 @@ fn stiffness_rows(
     dt: f64,
 ) -> [f64; 4] {
     let half = 0.5 * dt * r.k;
-    let k_s = alpha * r.f_dir / r.h;
-    let k_n = r.k * relaxed_stiffness(half / (r.zeta + dt * k_s));
+    // y = half / (zeta + dt k_s) with the steric stiffness k_s = alpha F_dir / h: numerator
+    // and denominator times h, so that no division by h is needed.
+    let k_n = r.k * relaxed_stiffness(half * r.h, r.zeta * r.h + dt * alpha * r.f_dir);
     let k_t = if modes.sliding {
-        r.k * relaxed_stiffness(half / r.lambda)
+        r.k * relaxed_stiffness(half, r.lambda)
     } else {
         0.0
     };
@@ -104,7 +109,7 @@ fn stiffness_rows(
         return [translation, 0.0, 0.0, block];
     }
     // Rolling relaxes at k_r / (a^2 zeta) = k / zeta, twist at k / lambda.
-    let k_rot = r.k_r * relaxed_stiffness(half / r.zeta).max(relaxed_stiffness(half / r.lambda));
+    let k_rot = r.k_r * relaxed_stiffness(half, r.zeta).max(relaxed_stiffness(half, r.lambda));
     let spin = |ra: f64, rb: f64| 4.0 * k_t * ra * ra + k_rot * (1.0 + ra / rb);
     [
         translation,
@@ -843,6 +848,10 @@ impl<M: ContactModel> System<M> {
         let alpha = model.material().alpha;
         let mut slots = std::mem::take(&mut self.slots);
         let len = self.list.len();
+        if slots.len() != len {
+            slots.clear();
+            slots.resize(len, Slot::Inactive);
+        }
         let mut next = std::mem::take(&mut self.next_states);
         if next.len() != len {
             next.clear();
@@ -870,6 +879,89 @@ impl<M: ContactModel> System<M> {
             (true, Some(_)) => this.backup.as_deref().map(|b| (&b.position, &b.cell)),
             _ => None,
         };
+        // One pair: its slot, with its next state, kick-mass rows and Newton block written
+        // through the references.
+        let evaluate_one = |id: &PairId,
+                            state: &Option<Tracked<M::State>>,
+                            next_state: &mut Option<Tracked<M::State>>,
+                            stiff: &mut [f64; 4],
+                            lin_k: &mut PairLin|
+         -> Slot {
+            let (i, j) = id.indices();
+            let l = this
+                .cell
+                .min_image(&this.particles.position[i], &this.particles.position[j])
+                .l;
+            let kin = this.kinematics(i, j, l);
+            if overdamped {
+                *lin_k = PairLin::default();
+            }
+            let inside = match start {
+                Some((position, cell)) => model.material().within_cutoff(
+                    cell.min_image(&position[i], &position[j]).l.norm(),
+                    kin.radius_i,
+                    kin.radius_j,
+                ),
+                None => model.in_cutoff(&kin),
+            };
+            if !inside {
+                *next_state = None;
+                return match state {
+                    Some(t) => match model.evaluate(&t.state, &kin) {
+                        Ok(r) => Slot::Left(r.elastic_energy + r.steric_energy),
+                        Err(_) => Slot::Left(0.0),
+                    },
+                    None => Slot::Inactive,
+                };
+            }
+            let result = match (state, dt) {
+                (Some(t), Some(dt)) => {
+                    let mut s = t.state;
+                    model.advance(&mut s, &kin, dt, scheme).map(|r| (r, s))
+                }
+                (Some(t), None) => model.evaluate(&t.state, &kin).map(|r| (r, t.state)),
+                (None, _) => model
+                    .new_state(&kin)
+                    .and_then(|s| model.evaluate(&s, &kin).map(|r| (r, s))),
+            };
+            match result {
+                Ok((r, s)) => {
+                    let stored = r.elastic_energy + r.steric_energy;
+                    let next = Tracked::new(s, &r);
+                    let (stiffness_work, entered) = match (state, dt) {
+                        (Some(t), Some(_)) => (t.stiffness_work(&next), 0.0),
+                        (Some(_), None) => (0.0, 0.0),
+                        (None, _) => (0.0, stored),
+                    };
+                    if scaled {
+                        *stiff =
+                            stiffness_rows(&r, kin.radius_i, kin.radius_j, modes, alpha, step_dt);
+                    }
+                    // A pair entering the cut-off starts undeflected (`new_state`): its
+                    // force this step does not depend on the unknowns, and it adds nothing
+                    // to the Newton matrix (its stiffness there stalled Newton to linear
+                    // convergence wherever pairs entered, as in a compaction).
+                    if let (true, Some(dt), Some(_)) = (overdamped, dt, state) {
+                        *lin_k = pair_lin(&r, l, modes, alpha, dt, implicit);
+                    }
+                    *next_state = Some(next);
+                    Slot::Active(PairOut {
+                        force_i: r.force_i,
+                        torque_i: r.torque_i,
+                        torque_j: r.torque_j,
+                        branch: l,
+                        dissipation: r.dissipation,
+                        stiffness_work,
+                        stored,
+                        entered,
+                    })
+                }
+                Err(e) => {
+                    failed.store(true, std::sync::atomic::Ordering::Relaxed);
+                    Slot::Failed(e)
+                }
+            }
+        };
         this.list
             .pairs()
             .par_iter()
@@ -877,90 +969,13 @@ impl<M: ContactModel> System<M> {
             .zip(next.par_iter_mut())
             .zip(rows.par_iter_mut())
             .zip(lin.par_iter_mut())
+            .zip(slots.par_iter_mut())
             .with_min_len(512)
-            .map(|((((id, state), next_state), stiff), lin_k)| {
-                let (i, j) = id.indices();
-                let l = this
-                    .cell
-                    .min_image(&this.particles.position[i], &this.particles.position[j])
-                    .l;
-                let kin = this.kinematics(i, j, l);
-                if overdamped {
-                    *lin_k = PairLin::default();
-                }
-                let inside = match start {
-                    Some((position, cell)) => model.material().within_cutoff(
-                        cell.min_image(&position[i], &position[j]).l.norm(),
-                        kin.radius_i,
-                        kin.radius_j,
-                    ),
-                    None => model.in_cutoff(&kin),
-                };
-                if !inside {
-                    *next_state = None;
-                    return match state {
-                        Some(t) => match model.evaluate(&t.state, &kin) {
-                            Ok(r) => Slot::Left(r.elastic_energy + r.steric_energy),
-                            Err(_) => Slot::Left(0.0),
-                        },
-                        None => Slot::Inactive,
-                    };
-                }
-                let result = match (state, dt) {
-                    (Some(t), Some(dt)) => {
-                        let mut s = t.state;
-                        model.advance(&mut s, &kin, dt, scheme).map(|r| (r, s))
-                    }
-                    (Some(t), None) => model.evaluate(&t.state, &kin).map(|r| (r, t.state)),
-                    (None, _) => model
-                        .new_state(&kin)
-                        .and_then(|s| model.evaluate(&s, &kin).map(|r| (r, s))),
-                };
-                match result {
-                    Ok((r, s)) => {
-                        let stored = r.elastic_energy + r.steric_energy;
-                        let next = Tracked::new(s, &r);
-                        let (stiffness_work, entered) = match (state, dt) {
-                            (Some(t), Some(_)) => (t.stiffness_work(&next), 0.0),
-                            (Some(_), None) => (0.0, 0.0),
-                            (None, _) => (0.0, stored),
-                        };
-                        if scaled {
-                            *stiff = stiffness_rows(
-                                &r,
-                                kin.radius_i,
-                                kin.radius_j,
-                                modes,
-                                alpha,
-                                step_dt,
-                            );
-                        }
-                        // A pair entering the cut-off starts undeflected (`new_state`): its
-                        // force this step does not depend on the unknowns, and it adds nothing
-                        // to the Newton matrix (its stiffness there stalled Newton to linear
-                        // convergence wherever pairs entered, as in a compaction).
-                        if let (true, Some(dt), Some(_)) = (overdamped, dt, state) {
-                            *lin_k = pair_lin(&r, l, modes, alpha, dt, implicit);
-                        }
-                        *next_state = Some(next);
-                        Slot::Active(PairOut {
-                            force_i: r.force_i,
-                            torque_i: r.torque_i,
-                            torque_j: r.torque_j,
-                            branch: l,
-                            dissipation: r.dissipation,
-                            stiffness_work,
-                            stored,
-                            entered,
-                        })
-                    }
-                    Err(e) => {
-                        failed.store(true, std::sync::atomic::Ordering::Relaxed);
-                        Slot::Failed(e)
-                    }
-                }
-            })
-            .collect_into_vec(&mut slots);
+            .for_each(|(((((id, state), next_state), stiff), lin_k), slot)| {
+                // Written in place: returned by value and collected, each 136-byte slot was
+                // copied once more (`memmove`, 4.7 % of a normal-only `fast` run).
+                *slot = evaluate_one(id, state, next_state, stiff, lin_k);
+            });
         self.slots = slots;
         self.next_states = next;
         self.stiff_rows = rows;
@@ -1609,4 +1624,39 @@ fn gather_forces(
             *f = fs;
             *t = ts;
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relaxed_stiffness;
+
+    /// The two-argument form is the Padé `(15 + y^2) / (15 + 6 y^2)` of `tanh(y) / y` at
+    /// `y = x / f`: within 0.3 % of it up to `y = 1.5`, above it beyond, 1 at `y = 0` and
+    /// 1/6 at `f = 0`.
+    #[test]
+    fn relaxed_stiffness_is_the_pade_form_of_tanh_y_over_y() {
+        for k in 0..=300 {
+            let y = k as f64 * 0.01;
+            for f in [1e-9, 1.0, 3.7e8] {
+                let x = y * f;
+                let pade = (15.0 + y * y) / (15.0 + 6.0 * y * y);
+                let r = relaxed_stiffness(x, f);
+                assert!(
+                    (r - pade).abs() <= 1e-14,
+                    "y = {y}, f = {f}: {r} against {pade}"
+                );
+                let exact = if y == 0.0 { 1.0 } else { y.tanh() / y };
+                if y <= 1.5 {
+                    assert!(
+                        (r / exact - 1.0).abs() < 3.2e-3,
+                        "y = {y}: {r} against {exact}"
+                    );
+                } else {
+                    assert!(r > exact, "y = {y}: {r} not above {exact}");
+                }
+            }
+        }
+        assert_eq!(relaxed_stiffness(0.0, 2.0), 1.0);
+        assert!((relaxed_stiffness(2.0, 0.0) - 1.0 / 6.0).abs() < 1e-16);
+    }
 }

@@ -34,7 +34,11 @@ fn overdamped_t_sep(cfg: TwoBodyConfig, drag: f64) -> f64 {
     let branch = cell.min_image(&xi, &xj).l;
     let pairs = vec![StoredPair {
         id: PairId::new(0, 1),
-        state: NormalState { gap: sc.h, branch },
+        state: NormalState {
+            gap: sc.h,
+            branch,
+            gap_rate: 0.0,
+        },
     }];
     let num = numerics(ParticleScheme::Overdamped, cfg.scheme, cfg.dt(), 0.1);
     let mut s = System::with_pairs(model, p, cell, CellDrive::fixed(), num, pairs, None).unwrap();

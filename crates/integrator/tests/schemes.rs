@@ -110,15 +110,16 @@ fn agitated<M: ContactModel>(model: M, scheme: ParticleScheme) -> (System<M>, Ve
 
 /// Mode switches end to end: with rotation off no spin is integrated (the initial spins stay
 /// bit for bit, no torque) and with sliding off no tangential deflection exists; the normal
-/// model's state is the gap and the branch only (no tangential storage at all), and the
-/// full model with both switches off follows the same trajectory as the normal model.
+/// model's state is the gap, the branch and the gap rate of the implicit update's start (no
+/// tangential storage at all), and the full model with both switches off follows the same
+/// trajectory as the normal model.
 #[test]
 fn mode_switches_are_respected_end_to_end() {
     let m = material(1e-3, 1e-2);
     assert_eq!(
         std::mem::size_of::<NormalState>(),
-        4 * 8,
-        "gap + branch, nothing tangential"
+        5 * 8,
+        "gap + branch + gap rate, nothing tangential"
     );
     for scheme in [ParticleScheme::Verlet, ParticleScheme::Gear] {
         let (normal, spins) = agitated(NormalModel::new(m).unwrap(), scheme);

@@ -92,7 +92,11 @@ fn pair_pressed_along_y_gives_minus_sigma_yy_equal_to_q_r_over_v() {
     for scheme in SCHEMES {
         static_pair(
             NormalModel::new(m).unwrap(),
-            |h, l| NormalState { gap: h, branch: l },
+            |h, l| NormalState {
+                gap: h,
+                branch: l,
+                gap_rate: 0.0,
+            },
             scheme,
         );
         static_pair(
@@ -102,6 +106,7 @@ fn pair_pressed_along_y_gives_minus_sigma_yy_equal_to_q_r_over_v() {
                 delta_t: Vector3::zeros(),
                 theta: Vector3::zeros(),
                 branch: l,
+                gap_rate: 0.0,
             },
             scheme,
         );

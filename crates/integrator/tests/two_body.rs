@@ -59,7 +59,11 @@ fn integrator_t_sep<M: ContactModel>(
 }
 
 fn normal_state(h: f64, l: Vector3<f64>) -> NormalState {
-    NormalState { gap: h, branch: l }
+    NormalState {
+        gap: h,
+        branch: l,
+        gap_rate: 0.0,
+    }
 }
 
 fn full_state(h: f64, l: Vector3<f64>) -> FullState {
@@ -68,6 +72,7 @@ fn full_state(h: f64, l: Vector3<f64>) -> FullState {
         delta_t: Vector3::zeros(),
         theta: Vector3::zeros(),
         branch: l,
+        gap_rate: 0.0,
     }
 }
 

@@ -52,6 +52,7 @@ pub fn summarize(sim: &Simulation) -> PackingSummary {
             let state = NormalState {
                 gap: pair.state.gap,
                 branch: pair.state.branch,
+                gap_rate: 0.0,
             };
             let kin = Kinematics::at_rest(pair.state.branch, p.radius[i], p.radius[j]);
             if let Ok(r) = model.evaluate(&state, &kin)

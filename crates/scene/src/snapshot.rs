@@ -132,6 +132,17 @@ pub struct PairRecord {
     /// Branch vector `l = X_j - X_i` (Lees-Edwards minimum image) at the pair's last update, in
     /// `d`: it fixes the pair's image and the orientation its state was carried with.
     pub branch: [f64; 3],
+    /// Gap rate `dh/dt` of the pair's last implicit update, in `d / t_St`: the start of the
+    /// next update's Newton solve (`h_prev + dt gap_rate`), so that a resumed run repeats the
+    /// uninterrupted one to the bit. Optional: absent (written only when nonzero) means 0, a
+    /// solve from `h_prev`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub gap_rate: f64,
+}
+
+/// Whether a stored number is exactly zero (not written: the default).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Where a shear run stands, so that `softdyn shear --resume` continues it exactly.
@@ -447,6 +458,12 @@ impl Snapshot {
                 return Err(ValidationError::new(
                     at("gap"),
                     format!("must be finite and positive, got {}", num(p.gap)),
+                ));
+            }
+            if !p.gap_rate.is_finite() {
+                return Err(ValidationError::new(
+                    at("gap_rate"),
+                    format!("must be finite, got {}", num(p.gap_rate)),
                 ));
             }
             finite3(&at("delta_t"), p.delta_t)?;
@@ -776,13 +793,14 @@ fn locate(v: &Value) -> Option<(String, String)> {
         ("radius", probe::<f64>),
         ("higher_derivatives", probe::<Vec<[f64; 3]>>),
     ];
-    let pair_fields: [(&str, Probe); 6] = [
+    let pair_fields: [(&str, Probe); 7] = [
         ("i", probe::<usize>),
         ("j", probe::<usize>),
         ("gap", probe::<f64>),
         ("delta_t", f3),
         ("theta", f3),
         ("branch", f3),
+        ("gap_rate", probe::<f64>),
     ];
     let cell_fields: [(&str, Probe); 8] = [
         ("lx", probe::<f64>),

@@ -116,6 +116,7 @@ fn random_snapshot(seed: u64) -> Snapshot {
                 delta_t: rng.vec3(),
                 theta: rng.vec3(),
                 branch,
+                gap_rate: if j % 2 == 0 { rng.vec3()[1] } else { 0.0 },
             });
         }
     }
@@ -373,6 +374,10 @@ fn non_finite_numbers_written_as_strings_or_nulls_are_refused_by_field() {
         (
             Box::new(|v| v["pairs"][2]["delta_t"][0] = Value::Null),
             "pairs[2].delta_t",
+        ),
+        (
+            Box::new(|v| v["pairs"][2]["gap_rate"] = json!("NaN")),
+            "pairs[2].gap_rate",
         ),
         (
             Box::new(|v| v["cell"]["height"] = Value::Null),

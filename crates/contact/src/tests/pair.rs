@@ -33,6 +33,7 @@ fn random_case(rng: &mut Lcg) -> (Material, FullState, Kinematics) {
         delta_t: dt_raw - n * dt_raw.dot(&n),
         theta: rng.vector(1e-2),
         branch: kin.branch,
+        gap_rate: 0.0,
     };
     (material, state, kin)
 }
@@ -41,6 +42,7 @@ fn normal_state(s: &FullState) -> NormalState {
     NormalState {
         gap: s.gap,
         branch: s.branch,
+        gap_rate: s.gap_rate,
     }
 }
 
@@ -94,6 +96,7 @@ fn static_equilibrium_gap_follows_the_steric_law() {
                 let mut state = NormalState {
                     gap: 0.05,
                     branch: Vector3::new(ri + rj + 0.05, 0.0, 0.0),
+                    gap_rate: 0.0,
                 };
                 let mut resp = None;
                 for _ in 0..400 {
@@ -126,6 +129,7 @@ fn static_equilibrium_gap_follows_the_steric_law() {
                     delta_t: Vector3::zeros(),
                     theta: Vector3::zeros(),
                     branch: kin.branch,
+                    gap_rate: 0.0,
                 };
                 for _ in 0..10 {
                     full.advance(&mut fs, &kin, 10.0, Scheme::Implicit).unwrap();
@@ -550,6 +554,7 @@ fn sheared_pair(gap_offset: f64) -> (FullModel, FullState, Kinematics, f64, f64)
         delta_t: Vector3::zeros(),
         theta: Vector3::zeros(),
         branch: kin.branch,
+        gap_rate: 0.0,
     };
     let resp = full.evaluate(&state, &kin).unwrap();
     (full, state, kin, resp.k / resp.lambda, resp.k / resp.zeta)
@@ -727,6 +732,7 @@ fn failures_are_errors_naming_the_values_never_nan() {
             delta_t: Vector3::zeros(),
             theta: Vector3::zeros(),
             branch: kin.branch,
+            gap_rate: 0.0,
         };
         let mut s = fs;
         let e = full.advance(&mut s, &k, 1e-5, Scheme::Implicit);
