@@ -13,6 +13,10 @@ const H_SEARCH_MAX: f64 = 1e8;
 /// Iteration cap of the safeguarded Newton solver.
 const MAX_ITERATIONS: usize = 200;
 
+/// Relative residual `|g| <= tol h` at which the implicit update's solve
+/// ([`Law::solve_fixed_geometry`]) stops, from the predicted start and in the bracket alike.
+const IMPLICIT_RESIDUAL_TOLERANCE: f64 = 1e-10;
+
 /// Evaluations of the Newton solve started from the predicted gap
 /// ([`Law::solve_fixed_geometry`]) before the bracketed solve from `h_prev` takes over.
 const PREDICTED_EVALUATIONS: usize = 3;
@@ -228,7 +232,7 @@ impl Law {
             for k in 0..PREDICTED_EVALUATIONS {
                 let (p, dv) = self.parts_fixed_geometry(h, c, d, f_conf);
                 let g = h - h_prev - dt * p.p.v_n;
-                if g.abs() <= 1e-10 * h {
+                if g.abs() <= IMPLICIT_RESIDUAL_TOLERANCE * h {
                     return Ok((h, p));
                 }
                 let dg = 1.0 - dt * dv;
@@ -296,7 +300,10 @@ impl Law {
             g = gc;
             dg = 1.0 - dt * dv;
             let collapsed = hi.is_finite() && hi - lo <= 1e-14 * hi;
-            if gc.abs() <= 1e-10 * candidate || step <= 1e-14 * candidate || collapsed {
+            if gc.abs() <= IMPLICIT_RESIDUAL_TOLERANCE * candidate
+                || step <= 1e-14 * candidate
+                || collapsed
+            {
                 return Ok((candidate, p));
             }
         }
