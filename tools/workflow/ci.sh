@@ -202,6 +202,24 @@ else
     bad "no tiny run flows, but summary/all/summary.txt does not say so"
 fi
 # A second invocation has nothing to do: outputs, params and code are all up to date.
+# mechanism.py (the tables of docs/results.md's issue-11 verdict) reads the tiny runs: one row
+# per (modes, N, kappa, h0, tau, beta) group, N read from run.json; and it refuses a verdict
+# over runs of two sizes (the tiny N = 64 runs with a stored N = 150 one).
+if mech="$("$PYTHON" "$WF/mechanism.py" "$TINY_DIR"/results/tiny/runs/*/ 2> "$TINY_DIR/mechanism.err")" \
+    && [ "$(echo "$mech" | grep -cE '^(normal|all) +64 ')" -eq 2 ]; then
+    ok "mechanism.py tabulates the 2 tiny runs as N = 64 groups"
+else
+    echo "$mech" | head -n 5
+    bad "mechanism.py did not give 2 N = 64 rows for the tiny runs (see $TINY_DIR/mechanism.err)"
+fi
+small_run="$(ls -d "$ROOT"/data/results/small/runs/*/ | head -n 1)"
+if ! "$PYTHON" "$WF/mechanism.py" "$TINY_DIR"/results/tiny/runs/*/ "$small_run" --verdict \
+    > /dev/null 2> "$TINY_DIR/mechanism-mixed.err" \
+    && grep -q "one N, got N = \[64, 150\]" "$TINY_DIR/mechanism-mixed.err"; then
+    ok "mechanism.py --verdict refuses runs of N = 64 and 150 together"
+else
+    bad "mechanism.py --verdict accepted runs of two sizes (see $TINY_DIR/mechanism-mixed.err)"
+fi
 if smk "$TINY_DIR" "$TINY" --cores "$CORES" -n > "$TINY_DIR/again.log" 2>&1 \
     && grep -q "Nothing to be done" "$TINY_DIR/again.log"; then
     ok "a second run of the tiny sweep has nothing to do"

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The tables of docs/results.md's issue-11 verdict, from stored run folders (run.json and
-analysis.json, as in data/results/NAME/runs/): per (h0, tau, beta), the mean and sample standard
+analysis.json, as in data/results/NAME/runs/): per (modes, N, kappa, h0, tau, beta), the mean and sample standard
 deviation over seeds of every creep-time reading and of the pairs' half-opening times and
 strains; and the fit Delta = b t_sep of Eq. (5) for each reading.
 
@@ -51,6 +51,7 @@ def load(run_dir):
         "run": d.name,
         "h0": m["h0"],
         "kappa": m["kappa"],
+        "n": r["scene"]["system"]["n"],
         "tau": r["protocol"]["tau"],
         "beta": r["protocol"]["beta"],
         "seed": r["scene"]["system"]["seed"],
@@ -265,23 +266,27 @@ def main():
     if not rows:
         sys.exit("no run folder could be read")
     if args.verdict:
+        sizes = sorted({r["n"] for r in rows})
+        if len(sizes) > 1:
+            sys.exit(f"--verdict compares runs of one N, got N = {sizes}: pass the runs of one size")
         print_verdict(rows, args.h_sep)
         return
     groups = {}
     for r in rows:
-        groups.setdefault((r["modes"], r["kappa"], r["h0"], r["tau"], r["beta"]), []).append(r)
+        key = (r["modes"], r["n"], r["kappa"], r["h0"], r["tau"], r["beta"])
+        groups.setdefault(key, []).append(r)
     out = []
-    head = ["modes", "kappa", "h0", "tau", "beta", "runs", "flowing", "t_sep"] + [
+    head = ["modes", "n", "kappa", "h0", "tau", "beta", "runs", "flowing", "t_sep"] + [
         name for _, name in COLUMNS
     ]
     print("  ".join(head))
     for key in sorted(groups):
         g = groups[key]
-        modes, kappa, h0, tau, beta = key
+        modes, n_particles, kappa, h0, tau, beta = key
         ts = t_sep(h0, kappa, args.h_sep)
-        line = [modes, f"{kappa:g}", f"{h0:g}", f"{tau:g}", f"{beta:g}", str(len(g)),
+        line = [modes, str(n_particles), f"{kappa:g}", f"{h0:g}", f"{tau:g}", f"{beta:g}", str(len(g)),
                 str(sum(r["state"] == "flowing" for r in g)), f"{ts:.3g}"]
-        rec = dict(zip(head[:8], line))
+        rec = dict(zip(head[:9], line))
         for k, name in COLUMNS:
             scale = ts if k in TIMES_T_SEP else 1.0
             m, sd, n = mean_sd([None if r[k] is None else r[k] * scale for r in g])
@@ -294,15 +299,15 @@ def main():
         out.append(rec)
     print(f"\nfit T = b t_sep (h_sep = {args.h_sep:g} d) over the Fig. 3 runs (tau 0.5, beta 1,"
           " kappa 1e-3), per reading and modes:")
-    for modes in sorted({r["modes"] for r in rows}):
-        sub = [r for r in rows if r["modes"] == modes and r["tau"] == 0.5 and r["beta"] == 1
-               and r["kappa"] == 1e-3]
+    for modes, n_particles in sorted({(r["modes"], r["n"]) for r in rows}):
+        sub = [r for r in rows if r["modes"] == modes and r["n"] == n_particles
+               and r["tau"] == 0.5 and r["beta"] == 1 and r["kappa"] == 1e-3]
         for k in ("lines", "rise_half", "rise_90", "t_open_2h0"):
             f = fit_b(sub, k, args.h_sep)
             if f is None:
                 continue
             b, se, s, n = f
-            print(f"  {modes:<7} {k:<11} b = {b:.3g} ± {se if se is None else round(se, 3)}"
+            print(f"  {modes:<7} N = {n_particles:<6} {k:<11} b = {b:.3g} ± {se if se is None else round(se, 3)}"
                   f" (n = {n}, spread of ln(T/t_sep) {s if s is None else round(s, 3)})")
     if args.csv:
         fields = list(out[0].keys())
