@@ -212,6 +212,15 @@ else
     echo "$mech" | head -n 5
     bad "mechanism.py did not give 2 N = 64 rows for the tiny runs (see $TINY_DIR/mechanism.err)"
 fi
+# --at-rise reads the series: S0's fractions at the ramp's end of both runs, all within [0, 1].
+if at_rise="$("$PYTHON" "$WF/mechanism.py" "$TINY_DIR"/results/tiny/runs/*/ --at-rise 2> "$TINY_DIR/at-rise.err")" \
+    && [ "$(echo "$at_rise" | grep -c ' ramp_end ')" -eq 2 ] \
+    && echo "$at_rise" | awk 'NR > 1 { for (i = 9; i <= 12; i++) if ($i < 0 || $i > 1) exit 1 }'; then
+    ok "mechanism.py --at-rise reads S0's fractions from the 2 tiny series"
+else
+    echo "$at_rise" | head -n 5
+    bad "mechanism.py --at-rise did not read 2 tiny series with fractions in [0, 1] (see $TINY_DIR/at-rise.err)"
+fi
 small_run="$(ls -d "$ROOT"/data/results/small/runs/*/ | head -n 1)"
 if ! "$PYTHON" "$WF/mechanism.py" "$TINY_DIR"/results/tiny/runs/*/ "$small_run" --verdict \
     > /dev/null 2> "$TINY_DIR/mechanism-mixed.err" \

@@ -7,6 +7,14 @@ strains; and the fit Delta = b t_sep of Eq. (5) for each reading.
     python3 tools/workflow/mechanism.py data/results/paper-normal/runs/*/ [--h-sep 1] [--csv OUT]
     python3 tools/workflow/mechanism.py data/results/paper-normal/runs/*/ --verdict [--h-sep 1]
 
+    python3 tools/workflow/mechanism.py results/NAME/runs/*/ --at-rise [--csv OUT]
+
+--at-rise prints instead, per run whose folder still holds its series.csv (the light results of
+data/results/ do not), the separation columns of the pairs load-bearing at t = 0 (S0) read at
+the end of the ramp (t = 3 beta) and at the rate rise's half and 90 % times: the strain and the
+fractions of S0 past 2 h0, still bearing load, in tension and Hertz-flattened, interpolated linearly between
+rows.
+
 --verdict prints instead the markdown rows of docs/results.md's verdict table: for each reading
 and modes, one row with the test of each of the paper's claims (defined in verdict() below).
 
@@ -249,6 +257,65 @@ def print_verdict(rows, h_sep):
                   + f" | {arrest_cell(sub)} | {seeds} |")
 
 
+AT_RISE_COLUMNS = ["open_2h0", "bearing_fraction", "tension_fraction", "hertz_fraction"]
+
+
+def series_at(path, times):
+    """The AT_RISE_COLUMNS of series.csv at each of `times` (t_St), linear between rows; None
+    for a time outside the series."""
+    with open(path, newline="") as fh:
+        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+    out = []
+    for t in times:
+        hit = None
+        for a, b in zip(rows, rows[1:]):
+            if a["t"] <= t <= b["t"]:
+                w = 0.0 if b["t"] == a["t"] else (t - a["t"]) / (b["t"] - a["t"])
+                hit = {c: a[c] + w * (b[c] - a[c]) for c in ["gamma"] + AT_RISE_COLUMNS}
+                break
+        out.append(hit)
+    return out
+
+
+def print_at_rise(run_dirs, csv_out):
+    head = ["run", "n", "h0", "tau", "seed", "at", "t", "gamma"] + AT_RISE_COLUMNS
+    print("  ".join(head))
+    out = []
+    for d in run_dirs:
+        d = Path(d)
+        series = d / "series.csv"
+        if not series.is_file():
+            print(f"skipping {d}: no series.csv", file=sys.stderr)
+            continue
+        try:
+            r = load(d)
+            a = json.loads((d / "analysis.json").read_text())
+            rise = a.get("rate_rise") or {}
+            beta = r["beta"]
+            marks = [("ramp_end", 3.0 * beta)]
+            if r["rise_half"] is not None:
+                marks += [("rise_half", rise["t_half"]), ("rise_90", rise["t_90"])]
+            values = series_at(series, [t for _, t in marks])
+        except (OSError, KeyError, ValueError) as e:
+            print(f"skipping {d}: {e}", file=sys.stderr)
+            continue
+        for (name, t), v in zip(marks, values):
+            if v is None:
+                continue
+            rec = {"run": d.name, "n": r["n"], "h0": r["h0"], "tau": r["tau"], "seed": r["seed"],
+                   "at": name, "t": t}
+            rec.update(v)
+            out.append(rec)
+            print("  ".join([d.name, str(r["n"]), f"{r['h0']:g}", f"{r['tau']:g}",
+                             str(r["seed"]), name, f"{t:.3g}", f"{v['gamma']:.3g}"]
+                            + [f"{v[c]:.3f}" for c in AT_RISE_COLUMNS]))
+    if csv_out and out:
+        with open(csv_out, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=head)
+            w.writeheader()
+            w.writerows(out)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run folders (run.json + analysis.json)")
@@ -256,7 +323,12 @@ def main():
     p.add_argument("--csv", help="write the per-group table to this CSV file")
     p.add_argument("--verdict", action="store_true",
                    help="print the verdict table's markdown rows instead")
+    p.add_argument("--at-rise", action="store_true",
+                   help="print S0's separation fractions at the ramp's end and the rate rise")
     args = p.parse_args()
+    if args.at_rise:
+        print_at_rise(args.runs, args.csv)
+        return
     rows = []
     for d in args.runs:
         try:
