@@ -17,3 +17,9 @@ groups:
     tau: [0.3, 0.5, 0.7, 1.0]
     figures: [gamma_overlay]
     figure_seeds: [1]
+  # Where the transition changes character, from time-controlled (1e-3: tau-independent) to
+  # strain-controlled (2e-3: halving from tau = 0.5 to 1): tau = 0.5 and 1 between them.
+  tau_crossover:
+    h0: [1.5e-3, 2.0e-3]
+    tau: [0.5, 1.0]
+    figures: []
