@@ -289,12 +289,9 @@ def print_at_rise(run_dirs, csv_out):
             continue
         try:
             r = load(d)
-            a = json.loads((d / "analysis.json").read_text())
-            rise = a.get("rate_rise") or {}
-            beta = r["beta"]
-            marks = [("ramp_end", 3.0 * beta)]
+            marks = [("ramp_end", 3.0 * r["beta"])]
             if r["rise_half"] is not None:
-                marks += [("rise_half", rise["t_half"]), ("rise_90", rise["t_90"])]
+                marks += [("rise_half", r["rise_half"]), ("rise_90", r["rise_90"])]
             values = series_at(series, [t for _, t in marks])
         except (OSError, KeyError, ValueError) as e:
             print(f"skipping {d}: {e}", file=sys.stderr)

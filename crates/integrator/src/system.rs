@@ -846,28 +846,12 @@ impl<M: ContactModel> System<M> {
         let step_dt = self.numerics.dt;
         let modes = model.modes();
         let alpha = model.material().alpha;
-        let mut slots = std::mem::take(&mut self.slots);
         let len = self.list.len();
-        if slots.len() != len {
-            slots.clear();
-            slots.resize(len, Slot::Inactive);
-        }
-        let mut next = std::mem::take(&mut self.next_states);
-        if next.len() != len {
-            next.clear();
-            next.resize(len, None);
-        }
-        let mut rows = std::mem::take(&mut self.stiff_rows);
-        if rows.len() != len {
-            rows.clear();
-            rows.resize(len, [0.0; 4]);
-        }
+        let mut slots = take_sized(&mut self.slots, len, Slot::Inactive);
+        let mut next = take_sized(&mut self.next_states, len, None);
+        let mut rows = take_sized(&mut self.stiff_rows, len, [0.0; 4]);
         let overdamped = self.numerics.particle_scheme == ParticleScheme::Overdamped;
-        let mut lin = std::mem::take(&mut self.lin);
-        if lin.len() != len {
-            lin.clear();
-            lin.resize(len, PairLin::default());
-        }
+        let mut lin = take_sized(&mut self.lin, len, PairLin::default());
         let implicit = scheme == Scheme::Implicit;
         let failed = std::sync::atomic::AtomicBool::new(false);
         let this = &*self;
@@ -1624,6 +1608,18 @@ fn gather_forces(
             *f = fs;
             *t = ts;
         });
+}
+
+/// The per-pair buffer `v`, taken out of its field (left empty) and of length `len`: as it was
+/// when the neighbour list kept its length (every slot is then overwritten), else refilled with
+/// `fill`.
+fn take_sized<T: Clone>(v: &mut Vec<T>, len: usize, fill: T) -> Vec<T> {
+    let mut v = std::mem::take(v);
+    if v.len() != len {
+        v.clear();
+        v.resize(len, fill);
+    }
+    v
 }
 
 #[cfg(test)]
