@@ -5,6 +5,8 @@
 //! at its preset step (`softdyn_scene::FAST`) with `t_i = 0.1`. The overdamped runs print, per
 //! step, the Newton iterations, the conjugate-gradient iterations, the pair evaluations, the
 //! share of the step's wall time spent in the conjugate gradients, and the residual reached.
+//! `overdamped_step/adaptive` is one accepted step of the adaptive step (`softdyn_scene::ADAPTIVE`)
+//! after the ramp, with the mean step it took, for the cost per simulated `t_St`.
 //! Results: docs/parts/performance-integrator.md.
 
 mod common;
@@ -17,8 +19,8 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use softdyn::cell::NeighbourParams;
 use softdyn::contact::{FullModel, Material, Modes, Scheme};
 use softdyn::experiment::particle_scheme;
-use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, ShearStress, System};
-use softdyn::scene::{FAST, OVERDAMPED};
+use softdyn::integrator::{CellDrive, Numerics, ParticleScheme, ShearStress, StepControl, System};
+use softdyn::scene::{ADAPTIVE, FAST, OVERDAMPED};
 
 /// The creep system after `warm` steps with the given scheme, `dt / t_M`, `t_i` and cell time.
 fn creep(
@@ -104,9 +106,56 @@ fn bench(c: &mut Criterion) {
                 10,
             )
         });
+        let t0 = fast.time();
+        let mut fast_steps = 0u64;
         group.bench_with_input(BenchmarkId::new("fast", n), &n, |b, _| {
-            pool.install(|| b.iter(|| black_box(&mut fast).step().unwrap()))
+            pool.install(|| {
+                b.iter(|| {
+                    fast_steps += 1;
+                    black_box(&mut fast).step().unwrap()
+                })
+            })
         });
+        eprintln!(
+            "fast N = {n}: {:.1} t_M a step",
+            (fast.time() - t0) / fast_steps as f64 / material.maxwell_time()
+        );
+        // The adaptive step (the `adaptive` preset's tolerance, bounds 1-1e4 t_M) on the same
+        // creep, after its ramp: one accepted step per iteration, its rejected attempts
+        // included; with the mean step it took, the cost per simulated t_St against `fast`'s.
+        let mut adaptive = pool.install(|| {
+            let mut s = creep(
+                material,
+                cells,
+                ParticleScheme::Overdamped,
+                ADAPTIVE.dt_over_tm,
+                0.0,
+                1e-3,
+                0,
+            );
+            let tm = material.maxwell_time();
+            let control = StepControl {
+                tolerance: ADAPTIVE.tolerance.unwrap(),
+                dt_min: tm,
+                dt_max: 1e4 * tm,
+            };
+            s.set_step_control(Some(control), None).unwrap();
+            while s.time() < 3.0 {
+                s.step().unwrap();
+            }
+            s
+        });
+        let (t0, (_, c0)) = (adaptive.time(), adaptive.step_control().unwrap());
+        group.bench_with_input(BenchmarkId::new("adaptive", n), &n, |b, _| {
+            pool.install(|| b.iter(|| black_box(&mut adaptive).step().unwrap()))
+        });
+        let (_, c1) = adaptive.step_control().unwrap();
+        let accepted = (c1.accepted - c0.accepted).max(1) as f64;
+        eprintln!(
+            "adaptive N = {n}: mean step {:.0} t_M, {:.2} attempts an accepted step",
+            (adaptive.time() - t0) / accepted / material.maxwell_time(),
+            (c1.accepted + c1.rejected - c0.accepted - c0.rejected) as f64 / accepted
+        );
     }
     group.finish();
 }

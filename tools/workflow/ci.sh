@@ -394,6 +394,15 @@ for sweep_file, work in zip(sys.argv[1::2], sys.argv[2::2]):
                   f"{name}: shear_rate {p['shear_rate']} != 3 pi J = {want}")
             check(rec["stop_reason"] == "strain-reached" and rec["strain"] >= float(cfg["stop_strain"]) - 1e-9,
                   f"{name}: stopped by {rec['stop_reason']} at strain {rec['strain']}, not at stop_strain")
+            # Below adaptive_below_J: massless particles with the adaptive step, else the preset's.
+            below = cfg.get("adaptive_below_J")
+            adaptive = below is not None and float(k["J"]) < float(below)
+            numerics = rec["scene"]["numerics"]
+            check((numerics["preset"] == "adaptive") == adaptive
+                  and (rec["scene"]["material"]["ti"] == 0) == adaptive
+                  and ("step_control" in rec) == adaptive,
+                  f"{name}: preset {numerics['preset']}, ti {rec['scene']['material']['ti']}: "
+                  f"adaptive_below_J = {below} says {'adaptive' if adaptive else cfg['preset']}")
         else:
             period = 2 * math.pi / float(k["omega"])
             check(p["omega"] == float(k["omega"]) and p["amplitude"] == float(k["amplitude"]),

@@ -364,6 +364,8 @@ pub trait PairState:
     fn gap(&self) -> f64;
     /// Branch vector `l` of the last update.
     fn branch(&self) -> Vector3<f64>;
+    /// Gap rate `dh/dt` of the last implicit update (0 after any other).
+    fn gap_rate(&self) -> f64;
     /// Normal deflection at the last update, `delta_n = |l| - (R_i + R_j) - h`.
     fn delta_n(&self, radius_sum: f64) -> f64 {
         self.branch().norm() - radius_sum - self.gap()
@@ -464,6 +466,9 @@ impl PairState for NormalState {
     fn branch(&self) -> Vector3<f64> {
         self.branch
     }
+    fn gap_rate(&self) -> f64 {
+        self.gap_rate
+    }
     fn swapped(&self) -> Self {
         NormalState {
             gap: self.gap,
@@ -512,6 +517,9 @@ impl PairState for FullState {
     }
     fn branch(&self) -> Vector3<f64> {
         self.branch
+    }
+    fn gap_rate(&self) -> f64 {
+        self.gap_rate
     }
     fn swapped(&self) -> Self {
         FullState {

@@ -68,6 +68,20 @@ impl Observable for Clock {
     }
 }
 
+/// The step that reached the sampled state, `dt` (`t_St`): the adaptive step's last accepted
+/// one ([`Simulation::last_dt`]).
+#[derive(Clone, Copy, Debug)]
+pub struct TimeStep;
+
+impl Observable for TimeStep {
+    fn columns(&self) -> &[&'static str] {
+        &[columns::TIME_STEP]
+    }
+    fn append(&self, s: &Sample<'_>, row: &mut Row) {
+        row.push(s.sim.last_dt());
+    }
+}
+
 /// The cell's shear and height: `gamma`, `gamma_dot` (`1/t_St`), `height` (`d`).
 #[derive(Clone, Copy, Debug)]
 pub struct CellMotion;

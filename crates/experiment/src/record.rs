@@ -63,6 +63,10 @@ pub struct RunRecord {
     /// do not follow such a transient (`None`, absent from `run.json`, otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertial_transient: Option<InertialTransient>,
+    /// The adaptive step's counts and last step (`numerics.tolerance`; `None`, absent from
+    /// `run.json`, with a fixed step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_control: Option<softdyn_scene::StepControlRecord>,
 }
 
 /// Kinetic over stored energy above which a row counts as an inertial transient

@@ -216,7 +216,12 @@ pub struct ShearRun {
     record: RunRecord,
     series: BufWriter<File>,
     series_bytes: u64,
+    /// Rows written so far.
     next_sample: u64,
+    /// With the adaptive step: the time of the next row (the first row at or after each
+    /// multiple of `sample_every`; steps longer than `sample_every` skip the multiples they
+    /// cross). `None` with a fixed step, whose `k`-th row is due at `k sample_every`.
+    next_sample_time: Option<f64>,
     next_checkpoint: f64,
     next_vtk: f64,
     vtk_count: u64,
@@ -244,6 +249,22 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
         file: path.display().to_string(),
         message: e.to_string(),
     }
+}
+
+/// The observables of a run's series before the tracker's: the experiment's, then the step
+/// taken when the step is adaptive.
+fn run_observables(experiment: &dyn Protocol, scene: &Scene) -> Vec<Box<dyn Observable>> {
+    let mut v = experiment.observables();
+    if scene.numerics.tolerance.is_some() {
+        v.push(Box::new(observe::TimeStep));
+    }
+    v
+}
+
+/// The row schedule of a resumed run: the saved time of its next row with the adaptive step,
+/// `None` with a fixed step.
+fn scene_adaptive_time(scene: &Scene, next_sample_time: f64) -> Option<f64> {
+    scene.numerics.tolerance.map(|_| next_sample_time)
 }
 
 /// The columns of a series: the experiment's observables, then the tracker's.
@@ -348,12 +369,13 @@ impl ShearRun {
             experiment.drive(scene),
             numerics(scene)?,
         )?;
+        sim.set_step_control(scene, None)?;
         experiment.start(&mut sim)?;
         // The folder is created only once the packing has been accepted.
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let tracker = SeparationTracker::start(&sim);
         let path = dir.join(files::SERIES);
-        let observables = experiment.observables();
+        let observables = run_observables(experiment.as_ref(), scene);
         let header = observe::header(columns(&observables, Some(&tracker)));
         let file = File::create(&path).map_err(|e| io_err(&path, e))?;
         let mut series = BufWriter::new(file);
@@ -376,6 +398,7 @@ impl ShearRun {
             inertial_transient: None,
             packing_sha256: None,
             packing_bytes: None,
+            step_control: None,
         };
         let run = ShearRun {
             dir: dir.to_path_buf(),
@@ -388,6 +411,7 @@ impl ShearRun {
             series,
             series_bytes: header.len() as u64,
             next_sample: 0,
+            next_sample_time: scene.numerics.tolerance.map(|_| 0.0),
             vtk_count: 0,
             experiment,
             observables,
@@ -425,13 +449,14 @@ impl ShearRun {
         let scene = record.scene.clone();
         let protocol = record.protocol.clone();
         let mut experiment = protocol.experiment();
-        let sim = Simulation::from_snapshot(
+        let mut sim = Simulation::from_snapshot(
             &checkpoint.display().to_string(),
             &snap,
             &scene,
             experiment.drive(&scene),
             numerics(&scene)?,
         )?;
+        sim.set_step_control(&scene, progress.step_control)?;
         let tracker = match &progress.tracked_pairs {
             Some(records) => Some(
                 SeparationTracker::from_records(&sim, records)
@@ -439,7 +464,7 @@ impl ShearRun {
             ),
             None => None,
         };
-        let observables = experiment.observables();
+        let observables = run_observables(experiment.as_ref(), &scene);
         let path = dir.join(files::SERIES);
         let file = reopen_series(
             &path,
@@ -481,6 +506,7 @@ impl ShearRun {
             .extra
             .get(2..)
             .and_then(|x| BalanceRecord::from_extra(x, record.balance));
+        let next_sample_time = scene_adaptive_time(&scene, progress.next_sample_time);
         let run = ShearRun {
             dir: dir.to_path_buf(),
             scene,
@@ -493,6 +519,7 @@ impl ShearRun {
             series: BufWriter::new(file),
             series_bytes: progress.series_bytes,
             next_sample: progress.rows_written,
+            next_sample_time,
             experiment,
             observables,
             tracker,
@@ -552,6 +579,13 @@ impl ShearRun {
         self.record.rows = self.next_sample;
         self.record.wall_seconds = wall_seconds;
         self.record.balance = self.balance_now();
+        self.record.step_control = self.sim.step_control_record();
+    }
+
+    /// The time the next row is due at (see [`ShearRun::next_sample_time`]).
+    fn sample_due(&self) -> f64 {
+        self.next_sample_time
+            .unwrap_or(self.next_sample as f64 * self.protocol.sample_every)
     }
 
     /// The force-balance counts of the run so far (`None` with an inertial scheme).
@@ -571,9 +605,12 @@ impl ShearRun {
     /// The row, ParaView snapshot and checkpoint due at the current state (time `t`), in
     /// that order (a checkpoint so holds the row of its own state).
     fn outputs_at(&mut self, t: f64, wall_seconds: f64) -> Result<(), ExperimentError> {
-        let sample_t = self.next_sample as f64 * self.protocol.sample_every;
-        if t >= sample_t {
+        if t >= self.sample_due() {
             self.sample()?;
+            if self.next_sample_time.is_some() {
+                let every = self.protocol.sample_every;
+                self.next_sample_time = Some(((t / every).floor() + 1.0) * every);
+            }
         }
         if let Some(every) = self.protocol.vtk_every
             && t >= self.next_vtk
@@ -624,7 +661,7 @@ impl ShearRun {
             .map_err(|e| io_err(&path, e))?;
         let mut snap = self.sim.to_snapshot(&self.scene, StateKind::Checkpoint);
         snap.progress = Some(ProgressRecord {
-            next_sample_time: self.next_sample as f64 * self.protocol.sample_every,
+            next_sample_time: self.sample_due(),
             rows_written: self.next_sample,
             series_bytes: self.series_bytes,
             next_checkpoint_time: self.next_checkpoint,
@@ -637,6 +674,7 @@ impl ShearRun {
                 extra
             },
             tracked_pairs: self.tracker.as_ref().map(SeparationTracker::to_records),
+            step_control: self.sim.step_control_record(),
         });
         snap.write_atomic(self.dir.join(files::CHECKPOINT))?;
         self.last_checkpoint = Some(self.sim.time());

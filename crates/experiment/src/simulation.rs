@@ -5,10 +5,10 @@ use nalgebra::Vector3;
 use softdyn_cell::{Cell, NeighbourParams, PairId};
 use softdyn_contact::{FullModel, Material, Modes, NormalModel, Scheme};
 use softdyn_integrator::{
-    CellDrive, Continuation, Numerics, Observables, ParticleScheme, Particles, StepError,
-    StoredPair, System,
+    CellDrive, Continuation, Numerics, Observables, ParticleScheme, Particles, StepControl,
+    StepControlState, StepError, StoredPair, System,
 };
-use softdyn_scene::{ContactScheme, Scene};
+use softdyn_scene::{ContactScheme, Scene, StepControlRecord};
 
 /// Response time of the stress-controlled cell over the inertial time, `t_cell / t_i`
 /// (`docs/model.md`, "The cell"): a perturbed height decays as `exp(-t/(2 t_cell))`, so the
@@ -100,6 +100,19 @@ pub fn numerics(scene: &Scene) -> Result<Numerics, ExperimentError> {
         neighbours: NeighbourParams::new(n.cutoff, n.skin)
             .map_err(|e| ExperimentError::Scene(format!("numerics: {e}")))?,
         verify_list: false,
+    })
+}
+
+/// The adaptive step of a scene (`None` without `numerics.tolerance`): the tolerance, and the
+/// bounds of [`softdyn_scene::Numerics::adaptive_bounds_over_tm`] in `t_St`.
+pub fn step_control(scene: &Scene) -> Option<StepControl> {
+    let tolerance = scene.numerics.tolerance?;
+    let (min, max) = scene.numerics.adaptive_bounds_over_tm()?;
+    let tm = scene.material.t_m();
+    Some(StepControl {
+        tolerance,
+        dt_min: min * tm,
+        dt_max: max * tm,
     })
 }
 
@@ -284,6 +297,43 @@ impl Simulation {
     /// counts since this system was built).
     pub fn balance_stats(&self) -> softdyn_integrator::BalanceStats {
         with_system!(self, s => s.balance_stats())
+    }
+
+    /// Switches the adaptive step of `scene` on (`numerics.tolerance`; nothing to do without
+    /// one), from the state `saved` of a checkpoint or, without it, from the first step.
+    pub fn set_step_control(
+        &mut self,
+        scene: &Scene,
+        saved: Option<StepControlRecord>,
+    ) -> Result<(), ExperimentError> {
+        let control = step_control(scene);
+        let state = saved.map(|r| StepControlState {
+            dt: r.dt,
+            last_dt: r.last_dt,
+            last_error: r.last_error,
+            accepted: r.accepted,
+            rejected: r.rejected,
+            failed: r.failed,
+        });
+        with_system!(self, s => s.set_step_control(control, state))?;
+        Ok(())
+    }
+
+    /// The adaptive step's state in a checkpoint's form (`None` with a fixed step).
+    pub fn step_control_record(&self) -> Option<StepControlRecord> {
+        with_system!(self, s => s.step_control()).map(|(_, s)| StepControlRecord {
+            dt: s.dt,
+            last_dt: s.last_dt,
+            last_error: s.last_error,
+            accepted: s.accepted,
+            rejected: s.rejected,
+            failed: s.failed,
+        })
+    }
+
+    /// The last accepted step (`t_St`): the fixed `numerics.dt` or the adaptive step's last.
+    pub fn last_dt(&self) -> f64 {
+        with_system!(self, s => s.last_dt())
     }
 
     /// Restart data.

@@ -31,5 +31,5 @@ pub use particles::Particles;
 pub use system::{
     BalanceStats, Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, OVERDAMPED_DRAG,
     OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables,
-    ParticleScheme, StoredPair, System,
+    ParticleScheme, StepControl, StepControlState, StoredPair, System,
 };

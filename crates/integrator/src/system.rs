@@ -12,6 +12,7 @@ use softdyn_contact::{
     ContactError, ContactModel, Kinematics, PairResponse, Scheme, StiffnessRows,
 };
 
+mod adaptive;
 mod backup;
 mod build;
 mod gear;
@@ -19,6 +20,8 @@ mod motion;
 mod overdamped;
 mod pairs;
 mod verlet;
+use adaptive::Adaptive;
+pub use adaptive::{StepControl, StepControlState};
 use backup::Backup;
 pub use overdamped::{
     BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS,
@@ -181,6 +184,11 @@ pub struct System<M: ContactModel> {
     lin: Vec<PairLin>,
     /// Buffers, drag and statistics of the force balance ([`ParticleScheme::Overdamped`]).
     od: OverdampedWork,
+    /// The adaptive step's bounds and state (`None`: the fixed `numerics.dt`).
+    adaptive: Option<Adaptive>,
+    /// Time and step count of the state in the backup.
+    backup_time: f64,
+    backup_step: u64,
 }
 
 /// From this many particles on, the per-particle loops of a step (kicks, drift, wrap) run in
@@ -420,12 +428,24 @@ impl<M: ContactModel> System<M> {
         }
     }
 
-    /// One time step with the scene's particle scheme. On error the state is restored to
-    /// what it was before the step and the error names the time, pair and values.
+    /// One time step with the scene's particle scheme: of the fixed `numerics.dt`, or of the
+    /// adaptive step's choosing ([`System::set_step_control`]). On error the state is restored
+    /// to what it was before the step and the error names the time, pair and values.
     pub fn step(&mut self) -> Result<(), StepError> {
+        if self.adaptive.is_some() {
+            self.step_adaptive()
+        } else {
+            self.step_fixed()
+        }
+    }
+
+    /// One step of `numerics.dt`, undone on error.
+    fn step_fixed(&mut self) -> Result<(), StepError> {
         self.save_backup();
         let time_before = self.time;
         let step_before = self.step;
+        self.backup_time = time_before;
+        self.backup_step = step_before;
         let result = match self.numerics.particle_scheme {
             ParticleScheme::Verlet | ParticleScheme::Scaled => self.step_verlet(),
             ParticleScheme::Gear => self.step_gear(),

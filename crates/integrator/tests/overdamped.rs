@@ -5,17 +5,11 @@
 
 mod common;
 
-use common::{Fcc, bits, material, numerics};
-use nalgebra::Vector3;
-use softdyn_cell::{Cell, PairId};
+use common::{Fcc, bits, massless_packing, material, numerics, pulled_pair, restarted};
 use softdyn_contact::{
-    ContactModel, FullModel, Modes, NormalModel, NormalState, PairState, Scheme, TwoBodyConfig,
-    run_two_body,
+    ContactModel, FullModel, Modes, NormalModel, PairState, Scheme, TwoBodyConfig, run_two_body,
 };
-use softdyn_integrator::{
-    CellDrive, ExternalForces, OVERDAMPED_TOLERANCE, ParticleScheme, Particles, ShearStress,
-    StoredPair, System,
-};
+use softdyn_integrator::{CellDrive, OVERDAMPED_TOLERANCE, ParticleScheme, ShearStress, System};
 
 /// The quasi-static separation of `softdyn_contact::two_body` (`ti = 0`: the spring carries
 /// the load `force` from `t = 0`) rebuilt inside the integrator: two massless spheres of
@@ -24,30 +18,8 @@ use softdyn_integrator::{
 /// balances the forces at every step. Returns `t_sep` (gap reaching `h_sep`, interpolated
 /// within the step).
 fn overdamped_t_sep(cfg: TwoBodyConfig, drag: f64) -> f64 {
-    let model = NormalModel::new(cfg.material().unwrap()).unwrap();
-    let sc = model.material().static_contact(1.0, 0.5, 0.5).unwrap();
-    let cell = Cell::new(6.0, 5.0, 5.0, 1.0 + 0.25 + 0.1).unwrap();
-    let xi = Vector3::new(1.7, 2.5, 2.5);
-    let xj = xi + Vector3::new(sc.r, 0.0, 0.0);
-    let p = Particles::spheres(vec![xi, xj], vec![0.5, 0.5], 0.0);
-    assert_eq!(p.mass[0], 0.0);
-    let branch = cell.min_image(&xi, &xj).l;
-    let pairs = vec![StoredPair {
-        id: PairId::new(0, 1),
-        state: NormalState {
-            gap: sc.h,
-            branch,
-            gap_rate: 0.0,
-        },
-    }];
-    let num = numerics(ParticleScheme::Overdamped, cfg.scheme, cfg.dt(), 0.1);
-    let mut s = System::with_pairs(model, p, cell, CellDrive::fixed(), num, pairs, None).unwrap();
+    let mut s = pulled_pair(&cfg, cfg.dt());
     s.set_overdamped_drag(drag).unwrap();
-    let force = cfg.force;
-    s.set_external_forces(Some(ExternalForces::new(move |_, i| {
-        Vector3::new(if i == 0 { -force } else { force }, 0.0, 0.0)
-    })))
-    .unwrap();
     let dt = cfg.dt();
     let mut h = s.pairs()[0].state.gap();
     loop {
@@ -60,7 +32,7 @@ fn overdamped_t_sep(cfg: TwoBodyConfig, drag: f64) -> f64 {
             st.residual
         );
         // The balance holds: the pair carries the applied load, less the drag.
-        let f = s.forces()[1].x + force;
+        let f = s.forces()[1].x + cfg.force;
         let drag_force = drag * s.particles.velocity[1].x;
         assert!((f - drag_force).abs() <= 10.0 * OVERDAMPED_TOLERANCE);
         let pairs = s.pairs();
@@ -118,19 +90,7 @@ fn creep_drive() -> CellDrive {
 /// 108 massless spheres pressed together (`kappa = 1e-3`, `h0 = 1e-2`), under the creep
 /// test's cell drive, at `dt = dt_over_tm t_M` with the given modes.
 fn packed<M: ContactModel>(model: M, dt_over_tm: f64) -> System<M> {
-    let m = *model.material();
-    let mut spec = Fcc::dense(4);
-    spec.cells = [3, 3, 3];
-    spec.skin = 0.15;
-    spec.ti = 0.0;
-    let (p, cell) = spec.build();
-    let num = numerics(
-        ParticleScheme::Overdamped,
-        Scheme::Implicit,
-        dt_over_tm * m.maxwell_time(),
-        0.15,
-    );
-    System::new(model, p, cell, creep_drive(), num).unwrap()
+    massless_packing(model, dt_over_tm, creep_drive().shear)
 }
 
 /// At every step of a sheared packing (all modes, 100 t_M) every particle's force and
@@ -230,16 +190,7 @@ fn overdamped_steps_are_bit_identical_across_threads_and_restarts() {
     assert_eq!(a, b);
     let mut s = packed(FullModel::new(m, Modes::ALL).unwrap(), 100.0);
     s.run(20).unwrap();
-    let mut r = System::with_pairs(
-        *s.model(),
-        s.particles.clone(),
-        s.cell().clone(),
-        s.drive,
-        *s.numerics(),
-        s.pairs(),
-        Some(s.continuation()),
-    )
-    .unwrap();
+    let mut r = restarted(&s, None);
     s.run(20).unwrap();
     r.run(20).unwrap();
     assert_eq!(bits(&s.particles.position), bits(&r.particles.position));

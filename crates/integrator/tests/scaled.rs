@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Fcc, material, numerics, randomise_velocities};
+use common::{Fcc, material, numerics, randomise_velocities, restarted};
 use nalgebra::Vector3;
 use softdyn_cell::Cell;
 use softdyn_contact::{ContactModel, FullModel, Modes, Scheme};
@@ -118,16 +118,7 @@ fn scaled_is_bit_identical_across_threads_and_restarts() {
     assert!(run(1) == run(2), "1 and 2 threads differ");
     let mut a = packed(ParticleScheme::Scaled, 30.0);
     a.run(100).unwrap();
-    let mut b = System::with_pairs(
-        *a.model(),
-        a.particles.clone(),
-        a.cell().clone(),
-        a.drive,
-        *a.numerics(),
-        a.pairs(),
-        Some(a.continuation()),
-    )
-    .unwrap();
+    let mut b = restarted(&a, None);
     a.run(100).unwrap();
     b.run(100).unwrap();
     assert!(

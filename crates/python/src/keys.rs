@@ -15,6 +15,7 @@
 //! set to a value other than the preset's switches the scene to `preset = "custom"`.
 
 use serde::de::DeserializeOwned;
+use softdyn_scene::PRESET_KEYS;
 use softdyn_scene::{NumericsPreset, Overrides, Preset, Scene, SceneError};
 use std::fmt;
 use toml::{Table, Value};
@@ -23,9 +24,6 @@ use toml::{Table, Value};
 pub const SECTIONS: [&str; 6] = [
     "material", "modes", "system", "numerics", "protocol", "prepare",
 ];
-
-/// The numerics keys a preset prescribes (as in [`softdyn_scene::Numerics::preset_mismatches`]).
-const PRESET_KEYS: [&str; 4] = ["particle_scheme", "contact_scheme", "dt_over_tm", "skin"];
 
 /// Why a key could not be read or set: the dotted key path involved (empty when none) and a
 /// message that names it.
@@ -227,6 +225,8 @@ fn set_override(o: &mut Overrides, path: &str, value: &Value) -> Result<bool, Ke
         "numerics.dt_over_tm" => o.dt_over_tm = typed(path, value)?,
         "numerics.cutoff" => o.cutoff = typed(path, value)?,
         "numerics.skin" => o.skin = typed(path, value)?,
+        "numerics.tolerance" => o.tolerance = typed(path, value)?,
+        "numerics.dt_max_over_tm" => o.dt_max_over_tm = typed(path, value)?,
         "protocol.tau" => o.tau = typed(path, value)?,
         "protocol.beta" => o.beta = typed(path, value)?,
         "protocol.t_max" => o.t_max = typed(path, value)?,
@@ -361,7 +361,10 @@ fn finish(mut table: Table, set: &[String]) -> Result<Scene, KeyError> {
     if is_set("preset") {
         for key in PRESET_KEYS {
             if !is_set(key) {
-                numerics.insert(key.to_owned(), preset_value(&values, key));
+                match preset_value(&values, key) {
+                    Some(v) => numerics.insert(key.to_owned(), v),
+                    None => numerics.remove(key),
+                };
             }
         }
     }
@@ -380,14 +383,16 @@ fn finish(mut table: Table, set: &[String]) -> Result<Scene, KeyError> {
     Ok(scene)
 }
 
-/// The value a preset prescribes for one of [`PRESET_KEYS`], as a TOML value.
-fn preset_value(p: &NumericsPreset, key: &str) -> Value {
-    match key {
+/// The value a preset prescribes for one of [`PRESET_KEYS`], as a TOML value (`None`: the
+/// key absent, a fixed step's `tolerance`).
+fn preset_value(p: &NumericsPreset, key: &str) -> Option<Value> {
+    Some(match key {
         "particle_scheme" => Value::String(p.particle_scheme.name().to_owned()),
         "contact_scheme" => Value::String(p.contact_scheme.name().to_owned()),
         "dt_over_tm" => Value::Float(p.dt_over_tm),
+        "tolerance" => Value::Float(p.tolerance?),
         _ => Value::Float(p.skin),
-    }
+    })
 }
 
 /// The scene of a TOML table, validated; the error names the key.
@@ -499,6 +504,44 @@ mod tests {
             let theirs = o.apply(&base).unwrap();
             assert_eq!(ours, theirs, "{keys:?}");
         }
+        // The adaptive preset (massless particles) sets the tolerance too; a fixed-step preset
+        // named after it takes it away again; a tolerance of its own makes the numerics custom.
+        let massless = Overrides {
+            ti: Some(0.0),
+            preset: Some(Preset::Overdamped),
+            ..Overrides::default()
+        }
+        .apply(&base)
+        .unwrap();
+        let preset = |name: &str| ("preset".to_owned(), Value::String(name.to_owned()));
+        let cases: Vec<(Vec<(String, Value)>, Overrides)> = vec![
+            (
+                vec![preset("adaptive")],
+                Overrides {
+                    preset: Some(Preset::Adaptive),
+                    ..Overrides::default()
+                },
+            ),
+            (
+                vec![preset("adaptive"), f("tolerance", 1e-3)],
+                Overrides {
+                    preset: Some(Preset::Adaptive),
+                    tolerance: Some(1e-3),
+                    ..Overrides::default()
+                },
+            ),
+        ];
+        for (keys, o) in cases {
+            let ours = set(&massless, &keys, Scope::ALL).unwrap();
+            let theirs = o.apply(&massless).unwrap();
+            assert_eq!(ours, theirs, "{keys:?}");
+        }
+        let adaptive = set(&massless, &[preset("adaptive")], Scope::ALL).unwrap();
+        assert_eq!(adaptive.numerics.tolerance, Some(1e-4));
+        assert_eq!(adaptive.numerics.preset, Preset::Adaptive);
+        let fixed = set(&adaptive, &[preset("overdamped")], Scope::ALL).unwrap();
+        assert_eq!(fixed.numerics.tolerance, None);
+        assert_eq!(fixed.numerics.preset, Preset::Overdamped);
     }
 
     #[test]

@@ -148,3 +148,20 @@ def test_the_other_protocols_pass_through_as_their_scene_keys(pair, cli, tmp_pat
     assert a == b
     with pytest.raises(softdyn.SceneError, match="protocol.tau"):
         softdyn.shear(softdyn.load(packing), tmp_path / "bad", tau=0.3, **keys)
+
+
+def test_a_massless_adaptive_shear_is_the_cli_run(pair, cli, tmp_path):
+    """``massless=True, preset="adaptive"`` is ``--massless --preset adaptive``: the same bytes,
+    the step taken in the series, the controller's counts in run.json."""
+    packing = pair["base"] / "py" / "packing.json"
+    keys = {"preset": "adaptive", "t_max": 1.0}
+    run = softdyn.shear(softdyn.load(packing), tmp_path / "py", progress=False, massless=True, **keys)
+    cli("shear", "--packing", packing, "--out", tmp_path / "cli", "--massless", "--preset",
+        "adaptive", "--t-max", 1.0)
+    for name in ["series.csv", "final.json"]:
+        assert same_bytes(run.path / name, tmp_path / "cli" / name), name
+    record = json.loads((run.path / "run.json").read_text())
+    assert record["step_control"]["accepted"] == record["steps"] > 0
+    assert "dt" in (run.path / "series.csv").read_text().splitlines()[0].split(",")
+    with pytest.raises(softdyn.SceneError, match="material.ti"):
+        softdyn.shear(softdyn.load(packing), tmp_path / "bad", progress=False, **keys)

@@ -40,18 +40,19 @@ mod snapshot;
 
 pub use atomic::{commit_temp, temp_path_beside, write_atomic_bytes, write_atomic_with};
 pub use error::{Position, SceneError, StateError, ValidationError};
+pub use load::PRESET_KEYS;
 pub use overrides::Overrides;
 pub use preset::{
-    ContactScheme, FAITHFUL, FAST, NumericsPreset, OVERDAMPED, ParticleScheme, Preset,
+    ADAPTIVE, ContactScheme, FAITHFUL, FAST, NumericsPreset, OVERDAMPED, ParticleScheme, Preset,
 };
 pub use scene::{
-    MAX_CELL_ELONGATION, MAX_PACKING_FRACTION, Material, Modes, Numerics,
-    OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM, Prepare, Protocol, ProtocolKind, SCENE_FORMAT_VERSION,
-    Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,
+    ADAPTIVE_DT_MAX_OVER_TM, ADAPTIVE_DT_MIN_FRACTION, MAX_CELL_ELONGATION, MAX_PACKING_FRACTION,
+    Material, Modes, Numerics, OVERDAMPED_EXPLICIT_MAX_DT_OVER_TM, Prepare, Protocol, ProtocolKind,
+    SCENE_FORMAT_VERSION, Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,
 };
 pub use snapshot::{
     CellRecord, PairRecord, ParticleRecord, ProgressRecord, SOFTDYN_VERSION, STATE_FORMAT,
-    STATE_FORMAT_VERSION, Snapshot, StateKind, TrackedPairRecord,
+    STATE_FORMAT_VERSION, Snapshot, StateKind, StepControlRecord, TrackedPairRecord,
 };
 
 /// The complete commented default scene (`softdyn scene --default`): every key with its

@@ -97,8 +97,14 @@ fn position(text: &str, pos: usize) -> Position {
     Position { line, column }
 }
 
-/// The numerics keys a preset controls.
-const PRESET_KEYS: [&str; 4] = ["particle_scheme", "contact_scheme", "dt_over_tm", "skin"];
+/// The numerics keys a preset controls (below `numerics.`).
+pub const PRESET_KEYS: [&str; 5] = [
+    "particle_scheme",
+    "contact_scheme",
+    "dt_over_tm",
+    "skin",
+    "tolerance",
+];
 
 /// `(scene's value, preset's value)` of one preset-controlled key, as written in a scene file.
 fn preset_key_values(n: &Numerics, p: &NumericsPreset, key: &str) -> (String, String) {
@@ -113,6 +119,10 @@ fn preset_key_values(n: &Numerics, p: &NumericsPreset, key: &str) -> (String, St
             lower(format!("\"{:?}\"", p.contact_scheme)),
         ),
         "dt_over_tm" => (num(n.dt_over_tm), num(p.dt_over_tm)),
+        "tolerance" => {
+            let t = |x: Option<f64>| x.map_or("no tolerance (a fixed step)".to_string(), num);
+            (t(n.tolerance), t(p.tolerance))
+        }
         _ => (num(n.skin), num(p.skin)),
     }
 }
@@ -185,16 +195,21 @@ fn resolve_preset(
                 };
                 // A scene written for the paper's numerics without naming them: say which
                 // preset its value belongs to.
-                let named = [Preset::Faithful, Preset::Fast, Preset::Overdamped]
-                    .into_iter()
-                    .filter(|q| *q != scene.numerics.preset)
-                    .find(|q| {
-                        q.values()
-                            .is_some_and(|v| preset_key_values(&scene.numerics, &v, key).1 == ours)
-                    })
-                    .map_or(String::new(), |q| {
-                        format!(" (numerics.preset = \"{}\" sets {ours})", q.name())
-                    });
+                let named = [
+                    Preset::Faithful,
+                    Preset::Fast,
+                    Preset::Overdamped,
+                    Preset::Adaptive,
+                ]
+                .into_iter()
+                .filter(|q| *q != scene.numerics.preset)
+                .find(|q| {
+                    q.values()
+                        .is_some_and(|v| preset_key_values(&scene.numerics, &v, key).1 == ours)
+                })
+                .map_or(String::new(), |q| {
+                    format!(" (numerics.preset = \"{}\" sets {ours})", q.name())
+                });
                 let reason = format!(
                     "= {ours} conflicts with numerics.preset = \"{}\"{default}, which sets \
                      {theirs}: remove the key, name the preset it belongs to{named}, or set \
@@ -213,6 +228,7 @@ fn resolve_preset(
                 "particle_scheme" => scene.numerics.particle_scheme = p.particle_scheme,
                 "contact_scheme" => scene.numerics.contact_scheme = p.contact_scheme,
                 "dt_over_tm" => scene.numerics.dt_over_tm = p.dt_over_tm,
+                "tolerance" => scene.numerics.tolerance = p.tolerance,
                 _ => scene.numerics.skin = p.skin,
             }
         }

@@ -43,6 +43,10 @@ pub struct Overrides {
     pub cutoff: Option<f64>,
     /// `--skin`: `numerics.skin`.
     pub skin: Option<f64>,
+    /// `--tolerance`: `numerics.tolerance` (the adaptive step).
+    pub tolerance: Option<f64>,
+    /// `--dt-max-over-tm`: `numerics.dt_max_over_tm`.
+    pub dt_max_over_tm: Option<f64>,
     /// `--tau`: `protocol.tau`.
     pub tau: Option<f64>,
     /// `--beta`: `protocol.beta`.
@@ -76,7 +80,7 @@ pub struct Overrides {
 }
 
 /// Scene key path and command-line option of every override field.
-const OPTIONS: [(&str, &str); 29] = [
+const OPTIONS: [(&str, &str); 31] = [
     ("system.n", "--n"),
     ("system.seed", "--seed"),
     ("system.aspect", "--aspect"),
@@ -92,6 +96,8 @@ const OPTIONS: [(&str, &str); 29] = [
     ("numerics.dt_over_tm", "--dt-over-tm"),
     ("numerics.cutoff", "--cutoff"),
     ("numerics.skin", "--skin"),
+    ("numerics.tolerance", "--tolerance"),
+    ("numerics.dt_max_over_tm", "--dt-max-over-tm"),
     ("protocol.tau", "--tau"),
     ("protocol.beta", "--beta"),
     ("protocol.t_max", "--t-max"),
@@ -132,6 +138,8 @@ impl Overrides {
             self.dt_over_tm.is_some(),
             self.cutoff.is_some(),
             self.skin.is_some(),
+            self.tolerance.is_some(),
+            self.dt_max_over_tm.is_some(),
             self.tau.is_some(),
             self.beta.is_some(),
             self.t_max.is_some(),
@@ -182,6 +190,12 @@ impl Overrides {
         set(&mut s.numerics.dt_over_tm, self.dt_over_tm);
         set(&mut s.numerics.cutoff, self.cutoff);
         set(&mut s.numerics.skin, self.skin);
+        if self.tolerance.is_some() {
+            s.numerics.tolerance = self.tolerance;
+        }
+        if self.dt_max_over_tm.is_some() {
+            s.numerics.dt_max_over_tm = self.dt_max_over_tm;
+        }
         set(&mut s.protocol.tau, self.tau);
         set(&mut s.protocol.beta, self.beta);
         set(&mut s.protocol.t_max, self.t_max);

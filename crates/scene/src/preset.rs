@@ -84,7 +84,12 @@ pub enum Preset {
     /// Massless particles ([`OVERDAMPED`]): the overdamped scheme, implicit contacts,
     /// `dt = 100 t_M`; needs `material.ti = 0` (`docs/accuracy.md`).
     Overdamped,
-    /// No preset: the scene's own `particle_scheme`, `contact_scheme`, `dt_over_tm`, `skin`.
+    /// Massless particles with the adaptive step ([`ADAPTIVE`]): the overdamped scheme,
+    /// implicit contacts, the step set by a local error estimate (`numerics.tolerance`); needs
+    /// `material.ti = 0` (`docs/accuracy.md`).
+    Adaptive,
+    /// No preset: the scene's own `particle_scheme`, `contact_scheme`, `dt_over_tm`, `skin`,
+    /// `tolerance`.
     Custom,
 }
 
@@ -95,6 +100,7 @@ impl Preset {
             Preset::Faithful => Some(FAITHFUL),
             Preset::Fast => Some(FAST),
             Preset::Overdamped => Some(OVERDAMPED),
+            Preset::Adaptive => Some(ADAPTIVE),
             Preset::Custom => None,
         }
     }
@@ -105,12 +111,13 @@ impl Preset {
             Preset::Faithful => "faithful",
             Preset::Fast => "fast",
             Preset::Overdamped => "overdamped",
+            Preset::Adaptive => "adaptive",
             Preset::Custom => "custom",
         }
     }
 }
 
-/// The four numerical choices a preset fixes.
+/// The numerical choices a preset fixes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NumericsPreset {
     /// Particle integration scheme.
@@ -121,6 +128,8 @@ pub struct NumericsPreset {
     pub dt_over_tm: f64,
     /// Verlet-list skin, a length in units of `d`.
     pub skin: f64,
+    /// The adaptive step's tolerance (`numerics.tolerance`; `None`: a fixed step).
+    pub tolerance: Option<f64>,
 }
 
 /// The paper's numerics (its Appendix B): predictor-corrector particles, explicit (Euler) contact
@@ -131,6 +140,7 @@ pub const FAITHFUL: NumericsPreset = NumericsPreset {
     contact_scheme: ContactScheme::Explicit,
     dt_over_tm: 0.2,
     skin: 0.1,
+    tolerance: None,
 };
 
 /// The `fast` preset: the stiffness-scaled Verlet ([`ParticleScheme::Scaled`]), the `implicit`
@@ -152,6 +162,7 @@ pub const FAST: NumericsPreset = NumericsPreset {
     contact_scheme: ContactScheme::Implicit,
     dt_over_tm: 40.0,
     skin: 0.15,
+    tolerance: None,
 };
 
 /// The `overdamped` preset, for massless particles (`material.ti = 0`: bubbles,
@@ -165,4 +176,18 @@ pub const OVERDAMPED: NumericsPreset = NumericsPreset {
     contact_scheme: ContactScheme::Implicit,
     dt_over_tm: 100.0,
     skin: 0.15,
+    tolerance: None,
+};
+
+/// The `adaptive` preset, for massless particles (`material.ti = 0`): the overdamped particle
+/// scheme and implicit contacts of [`OVERDAMPED`], the step set at every step by the local error
+/// estimate of `docs/model.md`, "The adaptive step", at the tolerance `1e-4` (of a particle's
+/// displacement in `d`, of the strain), from a first step of `100 t_M` up to
+/// `numerics.dt_max_over_tm`; skin 0.15 d.
+pub const ADAPTIVE: NumericsPreset = NumericsPreset {
+    particle_scheme: ParticleScheme::Overdamped,
+    contact_scheme: ContactScheme::Implicit,
+    dt_over_tm: 100.0,
+    skin: 0.15,
+    tolerance: Some(1e-4),
 };

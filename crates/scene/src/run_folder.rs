@@ -75,6 +75,8 @@ pub mod columns {
     pub const N2: &str = "n2";
     /// Coordination number `2 (load-bearing pairs) / N`.
     pub const COORDINATION: &str = "coordination";
+    /// The last accepted step, `t_St` (runs with the adaptive step only).
+    pub const TIME_STEP: &str = "dt";
 
     /// The separation columns of the pairs load-bearing at `t = 0`, in their order.
     pub const SEPARATION: [&str; 8] = [

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{Value, json};
 use softdyn_scene::{
     CellRecord, PairRecord, ParticleRecord, ParticleScheme, Preset, ProgressRecord, Scene,
-    Snapshot, StateError, StateKind, TrackedPairRecord, write_atomic_bytes,
+    Snapshot, StateError, StateKind, StepControlRecord, TrackedPairRecord, write_atomic_bytes,
 };
 
 /// splitmix64: a tiny deterministic generator for test data.
@@ -135,6 +135,14 @@ fn random_snapshot(seed: u64) -> Snapshot {
                 })
                 .collect(),
         ),
+        step_control: Some(StepControlRecord {
+            dt: rng.any_finite(),
+            last_dt: rng.any_finite(),
+            last_error: rng.any_finite(),
+            accepted: rng.next(),
+            rejected: rng.next(),
+            failed: rng.next(),
+        }),
     });
     s.validate().unwrap();
     s

@@ -47,6 +47,9 @@ pub struct Estimate {
     pub seconds: f64,
     /// Peak memory, in bytes.
     pub bytes: f64,
+    /// Whether `steps` and `seconds` are only an upper bound (the adaptive step, counted at
+    /// its first step, grows in slow phases).
+    pub at_most: bool,
 }
 
 /// Seconds per particle-step of the particle scheme `scheme` with the modes of `scene`.
@@ -74,7 +77,8 @@ fn memory(n: usize) -> f64 {
 }
 
 /// A shear run of `scene` from `t_from` to its `t_max` (t_St): at most this many steps (it may
-/// stop earlier, at its stop strain or when arrested).
+/// stop earlier, at its stop strain or when arrested). With the adaptive step, counted at its
+/// first step (`dt_over_tm`): an upper bound.
 pub fn shear(scene: &Scene, t_from: f64) -> Estimate {
     let n = scene.system.n;
     let steps = ((scene.protocol.t_max - t_from).max(0.0) / scene.dt()).ceil();
@@ -83,6 +87,7 @@ pub fn shear(scene: &Scene, t_from: f64) -> Estimate {
         seconds: steps * n as f64 * cost(scene, scene.numerics.particle_scheme)
             / (0.95 * threads()),
         bytes: memory(n),
+        at_most: scene.numerics.tolerance.is_some(),
     }
 }
 
@@ -109,6 +114,7 @@ pub fn prepare(scene: &Scene) -> Estimate {
                 + relaxation_steps * cost(scene, scene.numerics.particle_scheme))
             / per_thread,
         bytes: memory(n),
+        at_most: false,
     }
 }
 
@@ -125,13 +131,19 @@ pub fn bytes_text(bytes: f64) -> String {
 /// and the memory, with the basis of the figures.
 pub fn text(what: &str, e: &Estimate) -> String {
     format!(
-        "{what}: about {:.2e} steps, {} of wall time on {} thread{} and {} of memory (from a \
-         measured cost per particle-step; a rough guide, not a promise)",
+        "{what}: {} {:.2e} steps, {} of wall time on {} thread{} and {} of memory (from a \
+         measured cost per particle-step; a rough guide, not a promise{})",
+        if e.at_most { "at most" } else { "about" },
         e.steps,
         duration_text(e.seconds),
         threads(),
         if threads() == 1.0 { "" } else { "s" },
-        bytes_text(e.bytes)
+        bytes_text(e.bytes),
+        if e.at_most {
+            "; the adaptive step, counted at its first step, grows where the motion is slow"
+        } else {
+            ""
+        }
     )
 }
 

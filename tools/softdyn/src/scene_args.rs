@@ -111,7 +111,8 @@ fn parse_aspect(text: &str) -> Result<Aspect, String> {
 pub struct NumericsFlags {
     /// Numerics preset: fast (the default of a scene that names none), faithful (the paper's:
     /// the same Delta for about 100x the CPU), overdamped (needs --ti 0), or custom
-    /// (`numerics.preset`); applied before the other numerics flags.
+    /// (`numerics.preset`), adaptive (massless particles with the step set by an error
+    /// estimate; needs --ti 0); applied before the other numerics flags.
     #[arg(long, value_enum)]
     pub preset: Option<PresetArg>,
     /// Particle scheme: gear (the paper's), verlet, scaled, or overdamped (massless particles,
@@ -127,6 +128,14 @@ pub struct NumericsFlags {
     /// Verlet-list skin, in d (`numerics.skin`; cost only).
     #[arg(long, value_name = "D", allow_hyphen_values = true)]
     pub skin: Option<f64>,
+    /// The adaptive step's tolerance: the largest local error of a step, of a particle's
+    /// displacement in d and of the strain (`numerics.tolerance`; overdamped particles only).
+    #[arg(long, value_name = "TOL", allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
+    /// The adaptive step's largest step over the Maxwell time (`numerics.dt_max_over_tm`;
+    /// default 1e4).
+    #[arg(long, value_name = "T_M", allow_hyphen_values = true)]
+    pub dt_max_over_tm: Option<f64>,
 }
 
 impl NumericsFlags {
@@ -136,6 +145,8 @@ impl NumericsFlags {
         o.contact_scheme = self.contact_scheme.map(Into::into);
         o.dt_over_tm = self.dt_over_tm;
         o.skin = self.skin;
+        o.tolerance = self.tolerance;
+        o.dt_max_over_tm = self.dt_max_over_tm;
     }
 }
 
@@ -307,7 +318,10 @@ pub enum PresetArg {
     Fast,
     /// Massless particles (needs --ti 0): overdamped scheme, implicit contacts, dt = 100 t_M.
     Overdamped,
-    /// The scene's own particle_scheme, contact_scheme, dt_over_tm and skin.
+    /// Massless particles (needs --ti 0) with the adaptive step: overdamped scheme, implicit
+    /// contacts, the step set by a local error estimate (softdyn_scene::ADAPTIVE).
+    Adaptive,
+    /// The scene's own particle_scheme, contact_scheme, dt_over_tm, skin and tolerance.
     Custom,
 }
 
@@ -317,6 +331,7 @@ impl From<PresetArg> for Preset {
             PresetArg::Faithful => Preset::Faithful,
             PresetArg::Fast => Preset::Fast,
             PresetArg::Overdamped => Preset::Overdamped,
+            PresetArg::Adaptive => Preset::Adaptive,
             PresetArg::Custom => Preset::Custom,
         }
     }

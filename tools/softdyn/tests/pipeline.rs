@@ -388,6 +388,7 @@ fn synthetic_run(dir: &Path, scene: &softdyn_scene::Scene, h0: f64, delta: f64, 
         inertial_transient: None,
         packing_sha256: None,
         packing_bytes: None,
+        step_control: None,
     };
     let json = serde_json::to_string_pretty(&record).expect("run.json");
     std::fs::write(dir.join("run.json"), json).expect("run.json");
@@ -1062,4 +1063,163 @@ fn massless_particles_prepare_and_shear() {
 #[ignore = "release-mode physics test: cargo test --release -- --ignored"]
 fn massless_particles_resume_byte_identical() {
     massless_pipeline(true);
+}
+
+/// The adaptive step through the CLI (`--preset adaptive` on a massless packing): the series
+/// carries the step taken (`dt`, growing past the first step once the ramp is over, within the
+/// bounds), `run.json` the controller's counts (every step accepted once, every attempt a force
+/// balance), no two rows fall in one interval of `sample_every`, and a run stopped and resumed writes the
+/// same bytes as the uninterrupted one (the checkpoint holds the controller's state). The
+/// adaptive step is refused with the inertial schemes and with the oscillation, naming the key.
+#[test]
+fn adaptive_step_records_its_steps_and_resumes_byte_identical() {
+    let dir = workdir("adaptive");
+    ok_stdout(
+        &dir,
+        &[
+            "prepare",
+            "--n",
+            "80",
+            "--h0",
+            "0.1",
+            "--ti",
+            "0",
+            "--preset",
+            "overdamped",
+            "--out",
+            "od.json",
+        ],
+    );
+    let shear = |out: &str, extra: &[&str]| {
+        let mut args = vec![
+            "shear",
+            "--packing",
+            "od.json",
+            "--tau",
+            "0.5",
+            "--beta",
+            "0.2",
+            "--t-max",
+            "3",
+            "--preset",
+            "adaptive",
+            "--sample-every",
+            "0.01",
+            "--checkpoint-every",
+            "0.5",
+            "--out",
+            out,
+        ];
+        args.extend(extra);
+        ok_stdout(&dir, &args)
+    };
+    shear("whole/", &[]);
+    let record = read_json(&dir.join("whole/run.json"));
+    let control = &record["step_control"];
+    let accepted = control["accepted"].as_u64().expect("accepted");
+    let rejected = control["rejected"].as_u64().expect("rejected");
+    assert_eq!(accepted, record["steps"].as_u64().unwrap(), "{control}");
+    assert_eq!(
+        accepted + rejected,
+        balance(&dir.join("whole"))[0],
+        "every attempt is one force balance: {control}"
+    );
+    let (header, rows) = series_rows(&dir.join("whole/series.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (t, dt) = (col("t"), col("dt"));
+    let tm = 1e-3 / (3.0 * std::f64::consts::PI);
+    let steps: Vec<f64> = rows[1..].iter().map(|r| r[dt]).collect();
+    let largest = steps.iter().copied().fold(0.0, f64::max);
+    assert!(largest > 150.0 * tm, "largest step {largest}");
+    assert!(
+        steps
+            .iter()
+            .all(|&s| s >= tm && s <= 1e4 * tm * (1.0 + 1e-12))
+    );
+    // One row at most per interval [k, k + 1) sample_every.
+    for w in rows.windows(2) {
+        let k = |r: &Vec<f64>| (r[t] / 0.01).floor();
+        assert!(k(&w[1]) > k(&w[0]), "rows at {} and {}", w[0][t], w[1][t]);
+    }
+    // Stopped after a few steps (between checkpoints) and resumed: the same bytes.
+    let text = shear("once/", &["--max-steps", &(accepted / 2).to_string()]);
+    assert!(text.contains("stopped: step-limit"), "{text}");
+    ok_stdout(&dir, &["shear", "--resume", "once/"]);
+    assert_same_run(&dir.join("whole"), &dir.join("once"));
+    assert_eq!(
+        read_json(&dir.join("once/run.json"))["step_control"],
+        *control
+    );
+    // What it cannot do, refused before any work.
+    let err = fails(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            "od.json",
+            "--tau",
+            "0.5",
+            "--t-max",
+            "1",
+            "--preset",
+            "fast",
+            "--tolerance",
+            "1e-4",
+            "--out",
+            "no/",
+        ],
+    );
+    assert!(err.contains("numerics.tolerance"), "{err}");
+    let err = fails(
+        &dir,
+        &[
+            "shear",
+            "--packing",
+            "od.json",
+            "--amplitude",
+            "0.01",
+            "--omega",
+            "1",
+            "--t-max",
+            "1",
+            "--preset",
+            "adaptive",
+            "--out",
+            "no/",
+        ],
+    );
+    assert!(
+        err.contains("numerics.tolerance") && err.contains("oscillat"),
+        "{err}"
+    );
+    assert!(!dir.join("no").exists());
+    // An inertial packing: refused with the remedy, sheared massless with it.
+    let (_, inertial, _) = packing();
+    let inertial = inertial.to_str().unwrap();
+    fn run<'a>(inertial: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+        let mut args = vec![
+            "shear",
+            "--packing",
+            inertial,
+            "--tau",
+            "0.5",
+            "--beta",
+            "0.2",
+            "--t-max",
+            "0.5",
+            "--preset",
+            "adaptive",
+        ];
+        args.extend(extra);
+        args
+    }
+    let err = fails(&dir, &run(inertial, &["--out", "no/"]));
+    assert!(
+        err.contains("material.ti") && err.contains("--massless"),
+        "{err}"
+    );
+    ok_stdout(&dir, &run(inertial, &["--massless", "--out", "massless/"]));
+    let record = read_json(&dir.join("massless/run.json"));
+    assert_eq!(record["scene"]["material"]["ti"].as_f64(), Some(0.0));
+    assert!(record["step_control"]["accepted"].as_u64().unwrap() > 0);
 }

@@ -290,3 +290,62 @@ fn bad_protocol_input_is_refused_before_any_work() {
         "{err}"
     );
 }
+
+/// The steady state is the material's, not the packing's: two packings of the tiny scene
+/// (seeds 1 and 2) sheared at the same rate reach the same `mu` and `phi` within three
+/// combined standard errors, although their series differ.
+#[test]
+fn two_packings_reach_the_same_steady_state() {
+    let dir = workdir("two-packings");
+    let (scene, first, _) = packing();
+    let second = dir.join("seed-2.json");
+    ok_stdout(
+        &dir,
+        &[
+            "prepare",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--n",
+            "80",
+            "--h0",
+            "0.1",
+            "--seed",
+            "2",
+            "--out",
+            second.to_str().unwrap(),
+        ],
+    );
+    let mut steady = Vec::new();
+    for (name, packing) in [("one", first.clone()), ("two", second)] {
+        let mut args = vec!["shear", "--packing", packing.to_str().unwrap()];
+        args.extend(RUN);
+        args.extend([
+            "--shear-rate",
+            "0.4",
+            "--t-max",
+            "16",
+            "--stop-strain",
+            "6",
+            "--out",
+            name,
+        ]);
+        ok_stdout(&dir, &args);
+        ok_stdout(&dir, &["analyze", name, "--transient-strain", "2"]);
+        steady.push(read_json(&dir.join(name).join("analysis.json"))["steady"].clone());
+    }
+    let (a, b) = (&steady[0], &steady[1]);
+    let get = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    for (key, err) in [("mu", "mu_err"), ("phi", "phi_err")] {
+        let (x, y) = (get(a, key), get(b, key));
+        let e = get(a, err).hypot(get(b, err));
+        assert!(
+            e.is_finite() && e > 0.0 && e < 0.3 * x.abs(),
+            "{key}: {a} {b}"
+        );
+        assert!(
+            (x - y).abs() <= 3.0 * e,
+            "{key}: {x} and {y}, combined error {e}"
+        );
+    }
+    assert_ne!(get(a, "mu"), get(b, "mu"), "two packings, two series");
+}

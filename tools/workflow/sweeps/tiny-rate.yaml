@@ -19,6 +19,9 @@ h0: [0.05]
 # strain; analysis.json's means over the strain after transient_strain (200 rows).
 stop_strain: 1.5
 transient_strain: 0.5
+# The runs below J = 1e-2 (here J = 3e-3) with massless particles and the adaptive step
+# (softdyn shear --massless --preset adaptive), as flow-curve-low-J.yaml shears its low J.
+adaptive_below_J: 1.0e-2
 threads: 1
 groups:
   flow:

@@ -86,6 +86,9 @@ impl<M: ContactModel> System<M> {
             scratch: Vec::new(),
             lin: Vec::new(),
             od: OverdampedWork::default(),
+            adaptive: None,
+            backup_time: 0.0,
+            backup_step: 0,
         };
         // Forces at the initial state: evaluate (no update) every pair in range.
         system.evaluate_pairs(None)?;

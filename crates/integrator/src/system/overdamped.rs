@@ -26,6 +26,8 @@ use rayon::prelude::*;
 use softdyn_contact::{ContactModel, StepLinearisation};
 use std::time::Instant;
 
+mod precondition;
+
 /// Regularising drag of the overdamped scheme, relative to the one-body Stokes drag
 /// `3 pi eta d_i` (units `P d t_St`; `d_i` in reduced units, since `3 pi eta = P t_St`) and
 /// torque `pi eta d_i^3`: every particle feels `-xi_i v'_i` with `xi_i = OVERDAMPED_DRAG
@@ -39,8 +41,11 @@ pub const OVERDAMPED_DRAG: f64 = 1e-3;
 /// residuals `|R_c| / V` are below it times `P`. Not met after
 /// [`OVERDAMPED_MAX_ITERATIONS`] Newton iterations, the step is accepted if the residual is
 /// below [`OVERDAMPED_LOOSE_TOLERANCE`], else it fails with [`StepErrorKind::Balance`] (the
-/// state is restored).
-pub const OVERDAMPED_TOLERANCE: f64 = 1e-8;
+/// state is restored). `1e-6`: a thousandth of the force by which the regularising drag
+/// ([`OVERDAMPED_DRAG`]) biases a pair at a velocity of `d / t_St`; the strain curve of an
+/// N = 1000 creep moves by 3e-8 relative against `1e-8`, for 2.4x less CPU
+/// (`docs/performance.md`, "The adaptive step and the balance tolerance").
+pub const OVERDAMPED_TOLERANCE: f64 = 1e-6;
 
 /// Residual (units `P d^2`) below which a step whose Newton iterations stalled above
 /// [`OVERDAMPED_TOLERANCE`] is still accepted (and counted in
@@ -474,101 +479,6 @@ impl<M: ContactModel> System<M> {
             }
         }
         (sxy, syy)
-    }
-
-    /// Block-Jacobi preconditioner: per particle the 3x3 blocks of `A` (translation, spin)
-    /// and the cell's diagonal, inverted.
-    fn od_preconditioner(
-        &self,
-        od: &mut OverdampedWork,
-        xi_c: f64,
-        driven: [bool; 2],
-        rotation: bool,
-    ) {
-        let n = self.particles.len();
-        let inc = &self.incidence;
-        let lin = &self.lin;
-        let radius = &self.particles.radius;
-        let (xi_v, xi_w) = (&od.xi_v, &od.xi_w);
-        od.pre_v.resize(n, Matrix3::zeros());
-        od.pre_w
-            .resize(if rotation { n } else { 0 }, Matrix3::zeros());
-        let invert = |m: Matrix3<f64>| {
-            m.try_inverse().unwrap_or_else(|| {
-                Matrix3::from_diagonal(&m.diagonal().map(|x| if x > 0.0 { 1.0 / x } else { 1.0 }))
-            })
-        };
-        od.pre_v
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(128)
-            .for_each(|(p, out)| {
-                let mut b = Matrix3::identity() * xi_v[p];
-                for &e in inc.of(p) {
-                    let lk = &lin[(e >> 1) as usize];
-                    if lk.law.active {
-                        let nn = lk.law.normal * lk.law.normal.transpose();
-                        b += nn * lk.law.cn + (Matrix3::identity() - nn) * lk.law.ct;
-                    }
-                }
-                *out = invert(b);
-            });
-        if rotation {
-            od.pre_w
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(128)
-                .for_each(|(p, out)| {
-                    let mut b = Matrix3::identity() * xi_w[p];
-                    let r2 = radius[p] * radius[p];
-                    for &e in inc.of(p) {
-                        let lk = &lin[(e >> 1) as usize];
-                        if lk.law.active {
-                            let nn = lk.law.normal * lk.law.normal.transpose();
-                            let perp = Matrix3::identity() - nn;
-                            b += perp * (r2 * lk.law.ct + lk.law.croll) + nn * lk.law.ctwist;
-                        }
-                    }
-                    *out = invert(b);
-                });
-        }
-        let (mut cx, mut cy) = (xi_c, xi_c);
-        for lk in lin.iter().filter(|l| l.law.active) {
-            let ly2 = lk.ly * lk.ly;
-            let (nx2, ny2) = (
-                lk.law.normal.x * lk.law.normal.x,
-                lk.law.normal.y * lk.law.normal.y,
-            );
-            cx += ly2 * (lk.law.cn * nx2 + lk.law.ct * (1.0 - nx2));
-            cy += ly2 * (lk.law.cn * ny2 + lk.law.ct * (1.0 - ny2));
-        }
-        od.pre_c = [
-            if driven[0] { 1.0 / cx } else { 0.0 },
-            if driven[1] { 1.0 / cy } else { 0.0 },
-        ];
-    }
-
-    /// `z = M^-1 r` (block Jacobi).
-    fn od_precondition(od: &mut OverdampedWork) {
-        let OverdampedWork {
-            r,
-            z,
-            pre_v,
-            pre_w,
-            pre_c,
-            ..
-        } = od;
-        z.v.par_iter_mut()
-            .zip(r.v.par_iter())
-            .zip(pre_v.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|((z, r), m)| *z = m * r);
-        z.w.par_iter_mut()
-            .zip(r.w.par_iter())
-            .zip(pre_w.par_iter())
-            .with_min_len(CHUNK)
-            .for_each(|((z, r), m)| *z = m * r);
-        z.c = [pre_c[0] * r.c[0], pre_c[1] * r.c[1]];
     }
 
     /// `q = A p`: per pair `f = K_p B_p p`, then per particle the CSR gather of `B_p^T f`

@@ -5,9 +5,11 @@
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use softdyn_cell::{Cell, NeighbourParams};
-use softdyn_contact::{Material, Scheme};
-use softdyn_integrator::{Numerics, ParticleScheme, Particles};
+use softdyn_cell::{Cell, NeighbourParams, PairId};
+use softdyn_contact::{ContactModel, Material, NormalModel, NormalState, Scheme, TwoBodyConfig};
+use softdyn_integrator::{
+    CellDrive, ExternalForces, Numerics, ParticleScheme, Particles, ShearStress, StoredPair, System,
+};
 
 /// Interaction cut-off of `docs/model.md`, `0.25 d`.
 pub const CUTOFF: f64 = 0.25;
@@ -181,4 +183,81 @@ pub fn bits(a: &[Vector3<f64>]) -> Vec<[u64; 3]> {
     a.iter()
         .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
         .collect()
+}
+
+/// The system rebuilt from what a state file holds of `s` (particles, cell, drive, numerics,
+/// pair states and the continuation), as a restart does; with `numerics`, those instead.
+#[allow(dead_code)]
+pub fn restarted<M: ContactModel>(s: &System<M>, numerics: Option<Numerics>) -> System<M> {
+    System::with_pairs(
+        *s.model(),
+        s.particles.clone(),
+        s.cell().clone(),
+        s.drive,
+        numerics.unwrap_or(*s.numerics()),
+        s.pairs(),
+        Some(s.continuation()),
+    )
+    .unwrap()
+}
+
+/// 108 massless spheres pressed together (a dense 3x3x3 FCC, skin 0.15), the overdamped
+/// scheme with implicit contacts at `dt_over_tm t_M`, at constant `P = 1` under the shear
+/// stress `shear` (the cell's drag time 1e-3 t_St).
+#[allow(dead_code)]
+pub fn massless_packing<M: ContactModel>(
+    model: M,
+    dt_over_tm: f64,
+    shear: Option<ShearStress>,
+) -> System<M> {
+    let m = *model.material();
+    let mut spec = Fcc::dense(4);
+    spec.cells = [3, 3, 3];
+    spec.skin = 0.15;
+    spec.ti = 0.0;
+    let (p, cell) = spec.build();
+    let num = numerics(
+        ParticleScheme::Overdamped,
+        Scheme::Implicit,
+        dt_over_tm * m.maxwell_time(),
+        0.15,
+    );
+    let drive = CellDrive {
+        pressure: Some(1.0),
+        shear,
+        response_time: 1e-3,
+    };
+    System::new(model, p, cell, drive, num).unwrap()
+}
+
+/// The quasi-static two-body run of `softdyn_contact::two_body` (`ti = 0`) inside the
+/// integrator: two massless spheres of diameter 1 in a fixed periodic box, in the static
+/// compression under `F_conf`, pulled apart by `+-cfg.force` along the line of centres from
+/// `t = 0`, the overdamped scheme with `cfg.scheme` at the step `dt`.
+#[allow(dead_code)]
+pub fn pulled_pair(cfg: &TwoBodyConfig, dt: f64) -> System<NormalModel> {
+    let model = NormalModel::new(cfg.material().unwrap()).unwrap();
+    let sc = model.material().static_contact(1.0, 0.5, 0.5).unwrap();
+    let cell = Cell::new(6.0, 5.0, 5.0, 1.0 + 0.25 + 0.1).unwrap();
+    let xi = Vector3::new(1.7, 2.5, 2.5);
+    let xj = xi + Vector3::new(sc.r, 0.0, 0.0);
+    let p = Particles::spheres(vec![xi, xj], vec![0.5, 0.5], 0.0);
+    assert_eq!(p.mass[0], 0.0);
+    let branch = cell.min_image(&xi, &xj).l;
+    let pairs = vec![StoredPair {
+        id: PairId::new(0, 1),
+        state: NormalState {
+            gap: sc.h,
+            branch,
+            gap_rate: 0.0,
+        },
+    }];
+    let num = numerics(ParticleScheme::Overdamped, cfg.scheme, dt, 0.1);
+    let mut s = System::with_pairs(model, p, cell, CellDrive::fixed(), num, pairs, None).unwrap();
+    let force = cfg.force;
+    s.set_external_forces(Some(ExternalForces::new(move |_, i| {
+        Vector3::new(if i == 0 { -force } else { force }, 0.0, 0.0)
+    })))
+    .unwrap();
+    s
 }

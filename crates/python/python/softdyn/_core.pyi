@@ -182,11 +182,14 @@ def shear(
     t_max: Optional[float] = None,
     vtk_every: Optional[float] = None,
     progress: Optional[bool] = None,
+    massless: bool = False,
     **protocol: Value,
 ) -> Run:
     """Shears the packing into the run folder ``out`` (``softdyn shear``), under its scene
-    with the numerics and protocol keys given set. Ctrl-C: a checkpoint, then
-    ``KeyboardInterrupt``; :func:`resume` continues."""
+    with the numerics and protocol keys given set; ``massless=True`` shears it with massless
+    particles (``--massless``: ``material.ti = 0``, with ``preset="overdamped"`` or
+    ``preset="adaptive"``). Ctrl-C: a checkpoint, then ``KeyboardInterrupt``; :func:`resume`
+    continues."""
 
 def resume(out: Union[Run, PathLike], *, progress: Optional[bool] = None) -> Run:
     """Continues a killed or interrupted run from its last checkpoint (``softdyn shear

@@ -151,7 +151,7 @@ fn start_state(py: Python<'_>, packing: &Bound<'_, PyAny>) -> PyResult<(Snapshot
 /// `Run`. Releases the GIL; Ctrl-C stops it with `KeyboardInterrupt` after writing a
 /// checkpoint (the folder then resumes with `softdyn.resume(out)` or `softdyn shear --resume`).
 #[pyfunction]
-#[pyo3(signature = (packing, out, *, tau = None, t_max = None, vtk_every = None, progress = None, **protocol))]
+#[pyo3(signature = (packing, out, *, tau = None, t_max = None, vtk_every = None, progress = None, massless = false, **protocol))]
 #[allow(clippy::too_many_arguments)]
 pub fn shear(
     py: Python<'_>,
@@ -161,9 +161,14 @@ pub fn shear(
     t_max: Option<f64>,
     vtk_every: Option<f64>,
     progress: Option<bool>,
+    massless: bool,
     protocol: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
-    let (snap, label) = start_state(py, packing)?;
+    let (mut snap, label) = start_state(py, packing)?;
+    if massless {
+        // `softdyn shear --massless`: the packing sheared with material.ti = 0.
+        snap.scene.material.ti = 0.0;
+    }
     let mut keys = Vec::new();
     if let Some(v) = tau {
         keys.push(("tau".to_owned(), toml::Value::Float(v)));

@@ -24,7 +24,7 @@ mod warnings;
 
 pub use material::{Material, SizeDistribution};
 pub use modes::Modes;
-pub use numerics::Numerics;
+pub use numerics::{ADAPTIVE_DT_MAX_OVER_TM, ADAPTIVE_DT_MIN_FRACTION, Numerics};
 pub use prepare::Prepare;
 pub use protocol::{Protocol, ProtocolKind};
 pub use system::System;

@@ -164,6 +164,66 @@ impl Scene {
             Closed(1.0),
             "Verlet-list skin in d",
         )?;
+        self.validate_step_control()
+    }
+
+    /// The adaptive step's keys: a positive tolerance, overdamped particles, a largest step not
+    /// below the first, no oscillation (whose drive is set per step from the step's size).
+    fn validate_step_control(&self) -> Result<(), ValidationError> {
+        let n = &self.numerics;
+        let Some(tol) = n.tolerance else {
+            if n.dt_max_over_tm.is_some() {
+                return Err(ValidationError::new(
+                    "numerics.dt_max_over_tm",
+                    "bounds the adaptive step and needs numerics.tolerance (--tolerance, or \
+                     --preset adaptive); remove it for a fixed step"
+                        .to_string(),
+                ));
+            }
+            return Ok(());
+        };
+        interval(
+            "numerics.tolerance",
+            tol,
+            Open(0.0),
+            Closed(0.1),
+            "largest local error of an adaptive step, of a displacement in d and of the strain",
+        )?;
+        if let Some(max) = n.dt_max_over_tm {
+            positive("numerics.dt_max_over_tm", max)?;
+            if max < n.dt_over_tm {
+                return Err(ValidationError::new(
+                    "numerics.dt_max_over_tm",
+                    format!(
+                        "= {} is below the first step numerics.dt_over_tm = {}: the largest \
+                         adaptive step must be at least the first",
+                        num(max),
+                        num(n.dt_over_tm)
+                    ),
+                ));
+            }
+        }
+        if n.particle_scheme != ParticleScheme::Overdamped {
+            return Err(ValidationError::new(
+                "numerics.tolerance",
+                format!(
+                    "sets an adaptive step, which needs numerics.particle_scheme = \
+                     \"overdamped\" (massless particles, material.ti = 0: --ti 0 --preset \
+                     adaptive), got \"{}\": an explicit scheme's step is bound by the stiffest \
+                     mode, not by the error",
+                    n.particle_scheme.name()
+                ),
+            ));
+        }
+        if self.protocol.kind == crate::scene::ProtocolKind::Oscillatory {
+            return Err(ValidationError::new(
+                "numerics.tolerance",
+                "sets an adaptive step, which the oscillatory protocol does not support (its \
+                 strain rate is set per step from a fixed step): remove it (a fixed step, \
+                 --preset overdamped)"
+                    .to_string(),
+            ));
+        }
         Ok(())
     }
 
@@ -334,8 +394,9 @@ impl Scene {
                 "numerics.particle_scheme",
                 format!(
                     "= \"overdamped\" models massless particles and needs material.ti = 0, got \
-                     material.ti = {}: set material.ti = 0 (--ti 0), or choose an inertial \
-                     particle scheme (gear, verlet, scaled; the presets faithful, fast)",
+                     material.ti = {}: set material.ti = 0 (--ti 0 when preparing, --massless \
+                     when shearing a packing), or choose an inertial particle scheme (gear, \
+                     verlet, scaled; the presets faithful, fast)",
                     num(m.ti)
                 ),
             ));

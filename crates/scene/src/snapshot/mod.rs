@@ -167,6 +167,28 @@ pub struct ProgressRecord {
     /// runs written before this record existed, which then resume without it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tracked_pairs: Option<Vec<TrackedPairRecord>>,
+    /// Where the adaptive step stands (`numerics.tolerance`; absent with a fixed step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_control: Option<StepControlRecord>,
+}
+
+/// The adaptive step's state in a checkpoint (twin of `softdyn_integrator::StepControlState`,
+/// the file's form), so that a resumed run takes the very steps of an uninterrupted one.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepControlRecord {
+    /// The step of the next attempt, in `t_St`.
+    pub dt: f64,
+    /// The last accepted step, in `t_St`.
+    pub last_dt: f64,
+    /// The last accepted step's error estimate over the tolerance.
+    pub last_error: f64,
+    /// Steps accepted.
+    pub accepted: u64,
+    /// Attempts undone and tried again smaller (error too large, or a failed step).
+    pub rejected: u64,
+    /// Of `rejected`, those after a failed step.
+    pub failed: u64,
 }
 
 /// One pair of the set `S0` of a shear run and the largest gap it has reached since `t = 0`.

@@ -83,6 +83,11 @@ pub struct Args {
     pub protocol: ProtocolFlags,
     #[command(flatten)]
     pub numerics: NumericsFlags,
+    /// Shear the packing with massless particles (`material.ti = 0`, the overdamped limit,
+    /// where the paper's inertia is negligible): needs the overdamped particle scheme
+    /// (--preset overdamped, or --preset adaptive for the step set by an error estimate).
+    #[arg(long, conflicts_with = "resume")]
+    pub massless: bool,
     /// Write a ParaView snapshot (vtk/state_NNNNNN.vtu, listed with its time in
     /// vtk/particles.pvd) every this many t_St.
     #[arg(long, value_name = "T_ST", allow_hyphen_values = true)]
@@ -133,7 +138,10 @@ pub fn run(args: &Args) -> CmdResult {
         return Err("give --packing FILE and --out DIR, or --resume DIR".into());
     };
     let (snap, sha256, bytes) = read_packing(packing)?;
-    let o = overrides(None, Some(&args.numerics), Some(&args.protocol));
+    let mut o = overrides(None, Some(&args.numerics), Some(&args.protocol));
+    if args.massless {
+        o.ti = Some(0.0);
+    }
     let scene = o.apply(&snap.scene)?;
     check_vtk_every(args.vtk_every)?;
     print_warnings(&scene);
@@ -509,8 +517,18 @@ pub fn reason_name(r: StopReason) -> &'static str {
 /// where (the run of record `r`, in the folder `shown` that the user named).
 pub fn header(r: &RunRecord, shown: &Path) -> String {
     let p = &r.protocol;
+    let n = &r.scene.numerics;
+    let step = match n.adaptive_bounds_over_tm().zip(n.tolerance) {
+        Some(((min, max), tol)) => format!(
+            "adaptive step (tolerance {}, {} .. {} t_M), first ",
+            short(tol),
+            short(min),
+            short(max)
+        ),
+        None => String::new(),
+    };
     format!(
-        "shear run {}: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, dt = {} t_St ({} t_M, preset {})\n",
+        "shear run {}: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, {step}dt = {} t_St ({} t_M, preset {})\n",
         shown.display(),
         r.scene.system.n,
         short(r.scene.material.h0),
