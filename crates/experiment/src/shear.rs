@@ -261,12 +261,6 @@ fn run_observables(experiment: &dyn Protocol, scene: &Scene) -> Vec<Box<dyn Obse
     v
 }
 
-/// The row schedule of a resumed run: the saved time of its next row with the adaptive step,
-/// `None` with a fixed step.
-fn scene_adaptive_time(scene: &Scene, next_sample_time: f64) -> Option<f64> {
-    scene.numerics.tolerance.map(|_| next_sample_time)
-}
-
 /// The columns of a series: the experiment's observables, then the tracker's.
 fn columns<'a>(
     observables: &'a [Box<dyn Observable>],
@@ -506,7 +500,8 @@ impl ShearRun {
             .extra
             .get(2..)
             .and_then(|x| BalanceRecord::from_extra(x, record.balance));
-        let next_sample_time = scene_adaptive_time(&scene, progress.next_sample_time);
+        // The row schedule: the saved time of the next row with the adaptive step.
+        let next_sample_time = scene.numerics.tolerance.map(|_| progress.next_sample_time);
         let run = ShearRun {
             dir: dir.to_path_buf(),
             scene,
