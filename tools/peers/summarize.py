@@ -17,24 +17,29 @@ t = run['time']  # t_St (reduced units)
 rows.append(('softdyn (fast preset)', 1000, steps, wall, t / steps, 1000 * steps / wall, t / wall))
 
 run_scene = run['scene']['numerics']
-rows[0] = ('softdyn (fast preset: %s, %s, %g t_M)' % (run_scene['particle_scheme'], run_scene['contact_scheme'],
-                                                   run_scene['dt_over_tm']),) + rows[0][1:]
+modes = run['scene'].get('modes', {})
+modes = 'all modes' if modes.get('sliding', True) and modes.get('rotation', True) else (
+    'normal mode' if not modes.get('sliding', True) and not modes.get('rotation', True) else 'some modes')
+rows[0] = ('softdyn (fast preset: %s, %s, %g t_M; %s)' % (run_scene['particle_scheme'], run_scene['contact_scheme'],
+                                                       run_scene['dt_over_tm'], modes),) + rows[0][1:]
 
 yade = os.path.join(out, 'yade-creep.json')
 if os.path.exists(yade):
     y = json.load(open(yade))
     rows.append(('Yade 2023.02a, Law2_ScGeom_ImplicitLubricationPhys, res 2', y['N'], y['creep_steps'], y['creep_wall_s'],
                  y['creep_dt'] / t_st, y['creep_particle_steps_per_s'], y['creep_sim_time_s'] / t_st / y['creep_wall_s']))
-else:
+elif os.path.exists(os.path.join(out, 'yade-creep.log')):
     print('Yade: no yade-creep.json (the creep stage failed, see yade-creep.log)', file=sys.stderr)
 
 lmp = os.path.join(out, 'lammps.log')
 txt = open(lmp).read() if os.path.exists(lmp) else ''
-m = re.search(r'=== TIMED CREEP STAGE: N=(\d+) steps=(\d+) dt=(\S+) ===(.*?)=== END TIMED CREEP STAGE ===', txt, re.S)
+m = re.search(r'=== TIMED CREEP STAGE: N=(\d+) steps=(\d+) dt=(\S+)(?: pair=(\S+))? ===(.*?)=== END TIMED CREEP STAGE ===', txt, re.S)
 if m:
     n, ls, dt = int(m.group(1)), int(m.group(2)), float(m.group(3))
-    loop = float(re.search(r'Loop time of (\S+) on', m.group(4)).group(1))
-    rows.append(('LAMMPS 29Sep2021, granular (Hertz) + lubricate', n, ls, loop, dt / t_st, n * ls / loop, ls * dt / t_st / loop))
+    pairs = (m.group(4) or 'granular+lubricate').replace('granular', 'granular (Hertz)').replace('+', ' + ')
+    version = re.search(r'^LAMMPS \((.*?)\)', txt, re.M)
+    loop = float(re.search(r'Loop time of (\S+) on', m.group(5)).group(1))
+    rows.append(('LAMMPS %s, %s' % (version.group(1) if version else '?', pairs), n, ls, loop, dt / t_st, n * ls / loop, ls * dt / t_st / loop))
 else:
     err = re.search(r'^ERROR.*$', txt, re.M)
     print('LAMMPS: timed stage not found in lammps.log' + (' (%s)' % err.group(0) if err else ''), file=sys.stderr)

@@ -304,11 +304,6 @@ resume_check "$WORK/resume" "$TINY" "$RUN" "$TINY_DIR"
 resume_s=$((SECONDS - t0))
 
 # --- rheometer sweeps: the tiny rate and oscillation sweeps end to end -----------------------
-if "$PY" "$WF/rheology.py" --self-test > "$WORK/rheology-self-test.log" 2>&1; then
-    ok "$(cat "$WORK/rheology-self-test.log")"
-else
-    bad "$(tail -n 3 "$WORK/rheology-self-test.log")"
-fi
 RATE="$WF/sweeps/tiny-rate.yaml"
 OSC="$WF/sweeps/tiny-oscillation.yaml"
 RATE_DIR="$WORK/tiny-rate"
@@ -459,6 +454,8 @@ else
     echo "$rheo_checks" | sed 's/^/  /' | tail -n 5
     bad "tiny rate and oscillation sweeps: outputs do not match the sweep files"
 fi
+check_file "$RATE_DIR/results/tiny-rate/summary/all/mu_phi_vs_J.png" "the rate sweep's flow-curve figure"
+check_file "$OSC_DIR/results/tiny-oscillation/summary/all/moduli_vs_omega.png" "the oscillation sweep's moduli figure"
 for sweep in rate oscillation; do
     if [ "$sweep" = rate ]; then file="$RATE" dir="$RATE_DIR"; else file="$OSC" dir="$OSC_DIR"; fi
     if smk "$dir" "$file" --cores "$CORES" -n > "$dir/again.log" 2>&1 \

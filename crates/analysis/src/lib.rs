@@ -13,7 +13,11 @@
 //! - [`opening`]: when the pairs load-bearing at t = 0 open (the separation columns);
 //! - [`rise`]: when the smoothed strain rate completes half and 90 % of its rise to the flow;
 //! - [`sweep`]: [`SweepRow`] / `sweep.csv`, [`fit_b`] for `Delta = b t_sep`, grouping by h0;
-//! - [`plot`]: `gamma.png` (Fig. 2b), `delta_vs_h0.png` (Fig. 3), gamma(t) overlays (Figs. 2a, 4);
+//! - [`rheology`]: the rheometer's readings (steady state, moduli, flow curve of a ramp);
+//! - [`rheometer_sweep`], [`powerfit`]: the tables of rheometer sweeps and the fits
+//!   `mu = mu_c + a J^n`, `phi = phi_c - b J^m`;
+//! - [`plot`]: `gamma.png` (Fig. 2b), `delta_vs_h0.png` (Fig. 3), gamma(t) overlays (Figs. 2a, 4),
+//!   the flow curve and the moduli;
 //! - [`synthetic`]: strain histories with known answers (tests, benchmarks).
 //!
 //! ```
@@ -36,7 +40,9 @@ pub mod error;
 pub mod linefit;
 pub mod opening;
 pub mod plot;
+pub mod powerfit;
 pub mod rheology;
+pub mod rheometer_sweep;
 pub mod rise;
 pub mod series;
 pub mod sweep;

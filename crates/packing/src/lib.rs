@@ -8,6 +8,7 @@
 mod loose;
 mod prepare;
 mod summary;
+mod tile;
 
 pub use loose::{MIN_LOOSE_GAP, loose_configuration};
 pub use prepare::{
@@ -16,3 +17,4 @@ pub use prepare::{
     compaction_dt_over_tm, max_mean_gap_over_h0, prepare,
 };
 pub use summary::{LOAD_BEARING_FRACTION, PackingSummary, summarize};
+pub use tile::{MAX_COPIES, TileError, tile, without_continuation};

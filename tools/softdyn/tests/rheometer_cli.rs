@@ -5,7 +5,9 @@
 
 mod common;
 
-use common::{fails, fails_with, ok_stdout, packing, read_json, steps_to, time_step, workdir};
+use common::{
+    fails, fails_with, ok_stdout, packing, read_json, series_columns, steps_to, time_step, workdir,
+};
 use std::path::Path;
 
 /// The `fast` numerics, short runs with a row every 0.01 t_St and a checkpoint every 0.5.
@@ -29,22 +31,6 @@ fn shear(dir: &Path, out: &str, protocol: &[&str]) -> String {
     }
     args.extend(["--out", out]);
     ok_stdout(dir, &args)
-}
-
-/// The columns of a series by name.
-fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).expect("series");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("header")
-        .split(',')
-        .map(String::from)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
-        .collect();
-    (header, rows)
 }
 
 fn col(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
@@ -88,7 +74,7 @@ fn an_imposed_rate_is_held_resumes_bit_for_bit_and_gives_a_steady_state() {
         "rate/",
         &["--shear-rate", "0.4", "--stop-strain", "5"],
     );
-    let (header, rows) = columns(&dir.join("rate/series.csv"));
+    let (header, rows) = series_columns(&dir.join("rate/series.csv"));
     for name in ["mu", "phi", "n1", "n2", "p_yy", "coordination"] {
         assert!(header.iter().any(|h| h == name), "{name} in {header:?}");
     }
@@ -146,7 +132,7 @@ fn at_constant_volume_the_height_is_held() {
         "v/",
         &["--shear-rate", "0.4", "--constant-volume", "--t-max", "1"],
     );
-    let (header, rows) = columns(&dir.join("v/series.csv"));
+    let (header, rows) = series_columns(&dir.join("v/series.csv"));
     let h = col(&header, &rows, "height");
     assert!(h.iter().all(|x| *x == h[0]), "height moved: {:?}", &h[..5]);
     let run = read_json(&dir.join("v/run.json"));
@@ -162,7 +148,7 @@ fn an_oscillation_follows_its_strain_resumes_and_gives_moduli() {
     let (g0, omega) = (0.02, 6.0);
     let protocol = ["--amplitude", "0.02", "--omega", "6"];
     shear(&dir, "osc/", &protocol);
-    let (header, rows) = columns(&dir.join("osc/series.csv"));
+    let (header, rows) = series_columns(&dir.join("osc/series.csv"));
     let (t, gamma, applied) = (
         col(&header, &rows, "t"),
         col(&header, &rows, "gamma"),
@@ -200,7 +186,7 @@ fn a_stress_ramp_follows_its_law_ends_with_it_and_gives_a_flow_curve() {
         "1.5",
     ];
     shear(&dir, "ramp/", &protocol);
-    let (header, rows) = columns(&dir.join("ramp/series.csv"));
+    let (header, rows) = series_columns(&dir.join("ramp/series.csv"));
     let (t, tau) = (col(&header, &rows, "t"), col(&header, &rows, "tau_applied"));
     for k in 0..t.len() {
         let s = (t[k] / 1.5).clamp(0.0, 2.0);
@@ -348,4 +334,118 @@ fn two_packings_reach_the_same_steady_state() {
         );
     }
     assert_ne!(get(a, "mu"), get(b, "mu"), "two packings, two series");
+}
+
+/// The repository's light results of a sweep (run.json and analysis.json of each run).
+fn stored_runs(sweep: &str) -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/results")
+        .join(sweep);
+    let mut runs: Vec<String> = std::fs::read_dir(root.join("runs"))
+        .expect("stored runs")
+        .map(|e| e.expect("entry").path().display().to_string())
+        .collect();
+    runs.sort();
+    runs
+}
+
+/// `analyze --sweep` of the stored low-J flow curve (15 imposed-rate runs, light results)
+/// writes one row a run with the J of its imposed rate, fits each h0 to the numbers of an
+/// independent implementation of the fit (the workflow's earlier Python script, over the five
+/// points of each h0: mu_c = 0.1011 +- 0.0033, phi_c = 0.6601 +- 0.0016 at h0 = 2e-3), draws
+/// the figure; an oscillation among the rate runs is skipped, naming its folder; the stored
+/// oscillations give the moduli table and figure.
+#[test]
+fn a_sweep_of_rate_runs_gives_the_flow_curve_its_fits_and_figures() {
+    let dir = workdir("rheometer-sweep");
+    let mut runs = stored_runs("flow-curve-low-J");
+    assert_eq!(runs.len(), 15);
+    let oscillations = stored_runs("oscillation-partial");
+    runs.push(oscillations[0].clone());
+    let mut args = vec![
+        "analyze",
+        "--sweep",
+        "--out",
+        "flow",
+        "--plot",
+        "--include-drifting",
+    ];
+    args.extend(runs.iter().map(String::as_str));
+    let (stdout, stderr) = common::ok(&dir, &args);
+    assert!(
+        stderr.contains(&format!("skipping {}", oscillations[0])) && stderr.contains("oscillatory"),
+        "{stderr}"
+    );
+    assert!(stdout.contains("1 run folder(s) skipped"), "{stdout}");
+    let (header, rows) = {
+        let text = std::fs::read_to_string(dir.join("flow/flow_curve.csv")).unwrap();
+        let mut lines = text
+            .lines()
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+            .into_iter();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        (header, lines.collect::<Vec<_>>())
+    };
+    assert_eq!(rows.len(), 15);
+    let at = |row: &str, name: &str| -> String {
+        let k = header.iter().position(|h| h == name).unwrap();
+        row.split(',').nth(k).unwrap().to_owned()
+    };
+    for row in &rows {
+        let (j, rate): (f64, f64) = (
+            at(row, "J").parse().unwrap(),
+            at(row, "shear_rate").parse().unwrap(),
+        );
+        let p: f64 = at(row, "p_yy").parse().unwrap();
+        assert!(
+            (j - rate / (3.0 * std::f64::consts::PI * p)).abs() < 1e-9 * j,
+            "{row}"
+        );
+        assert_eq!(at(row, "modes"), "normal");
+    }
+    let fits = read_json(&dir.join("flow/fits.json"));
+    let fits = fits["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), 3);
+    let hertz = fits.iter().find(|f| f["h0"] == 0.002).unwrap();
+    assert_eq!(hertz["runs"], 5);
+    let (mu_c, err) = (
+        hertz["mu"]["mu_c"].as_f64().unwrap(),
+        hertz["mu"]["mu_c_err"].as_f64().unwrap(),
+    );
+    assert!(
+        (mu_c - 0.1011).abs() < 1e-3 && (err - 0.0033).abs() < 2e-4,
+        "{hertz}"
+    );
+    let phi_c = hertz["phi"]["phi_c"].as_f64().unwrap();
+    assert!((phi_c - 0.6601).abs() < 1e-3, "{hertz}");
+    let png = std::fs::read(dir.join("flow/mu_phi_vs_J.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    // Without --include-drifting only the steady windows are fitted.
+    let mut args = vec!["analyze", "--sweep", "--out", "steady"];
+    args.extend(runs[..15].iter().map(String::as_str));
+    ok_stdout(&dir, &args);
+    let steady = read_json(&dir.join("steady/fits.json"));
+    let drifting = rows.iter().filter(|r| at(r, "steady") == "false").count();
+    let fitted: u64 = steady["fits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["runs"].as_u64().unwrap())
+        .sum();
+    assert!(
+        drifting > 0 && fitted as usize == 15 - drifting,
+        "{drifting} {fitted}"
+    );
+
+    let mut args = vec!["analyze", "--sweep", "--out", "moduli", "--plot"];
+    args.extend(oscillations.iter().map(String::as_str));
+    ok_stdout(&dir, &args);
+    let table = std::fs::read_to_string(dir.join("moduli/moduli.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + oscillations.len());
+    assert!(
+        std::fs::read(dir.join("moduli/moduli_vs_omega.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG")
+    );
 }

@@ -35,6 +35,9 @@ h0: [1.0e-1, 1.0e-2, 2.0e-3]
 # The runs: --shear-rate = 3 pi J, t_max = (1 + t_max_margin) stop_strain / gamma_dot, a row
 # every sample_strain (400 rows to strain 2; 200 in the steady window).
 J: [1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
+# Below J = 3e-3 the runs are sheared massless with the adaptive step (softdyn shear --massless
+# --preset adaptive): minutes instead of hours a point (flow-curve-low-J.yaml).
+adaptive_below_J: 3.0e-3
 stop_strain: 2
 transient_strain: 1
 sample_strain: 0.005

@@ -7,7 +7,8 @@
 //! destination, so a reader never sees half a figure.
 //!
 //! One file per figure kind ([`gamma_figure`], [`gamma_overlay_figure`],
-//! [`delta_vs_h0_figure`], [`loglog_scatter_figure`]); the font, the atomic rendering, the chart
+//! [`delta_vs_h0_figure`], [`loglog_scatter_figure`], the rheometer's [`flow_curve_figure`] and
+//! [`moduli_figure`]); the font, the atomic rendering, the chart
 //! frame, the legend box and the axis helpers they share are in `render`, `frame` and `curves`.
 
 mod curves;
@@ -16,6 +17,7 @@ mod frame;
 mod gamma;
 mod overlay;
 mod render;
+mod rheometer;
 mod scatter;
 
 pub use delta_vs_h0::{
@@ -23,6 +25,7 @@ pub use delta_vs_h0::{
 };
 pub use gamma::gamma_figure;
 pub use overlay::{OverlayCurve, gamma_overlay_figure};
+pub use rheometer::{flow_curve_figure, moduli_figure};
 pub use scatter::{Marker, ScatterGroup, loglog_scatter_figure, scatter_marker};
 
 /// Size and title of a figure.

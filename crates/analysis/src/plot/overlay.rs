@@ -2,7 +2,9 @@
 
 use super::PlotOptions;
 use super::curves::decimate;
-use super::frame::{Bounds, LinearChart, build_chart, draw_legend, draw_strain_axes, fs, padded};
+use super::frame::{
+    Bounds, LinearChart, PALETTE, build_chart, draw_legend, draw_strain_axes, fs, padded,
+};
 use super::render::{DrawResult, perr, render_atomic, white_root};
 use crate::delta::State;
 use crate::error::AnalysisError;
@@ -22,18 +24,6 @@ pub struct OverlayCurve<'a> {
     /// black, as in the paper's Fig. 4; otherwise each curve gets its own colour.
     pub state: Option<State>,
 }
-
-/// Colours for curves without a state (colour-blind-safe Okabe-Ito palette).
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-    RGBColor(240, 228, 66),
-];
 
 /// gamma(t) of several runs on one chart (the paper's Fig. 2a: several h0; Fig. 4: several tau,
 /// flowing runs red and arrested ones black when the states are given).

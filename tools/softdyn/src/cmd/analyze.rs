@@ -35,6 +35,16 @@ use std::path::{Path, PathBuf};
 ///       series) is analysed first; a folder given twice is counted once. A run folder with run.json and analysis.json but no
 ///       series.csv (the light results of data/results/) is taken with its analysis as it is,
 ///       and left out of gamma_overlay.png only.
+///   softdyn analyze RATE_OR_OSCILLATION_RUN_DIR
+///       a rheometer run (imposed rate, oscillation, stress ramp): the reading its protocol
+///       calls for in analysis.json (steady means after --transient-strain, the moduli, the
+///       flow curve with its Herschel-Bulkley fits)
+///   softdyn analyze --sweep rate_runs/*/ [--out DIR] [--plot] [--include-drifting]
+///       imposed-rate runs: DIR/flow_curve.csv (one row a run: h0, J, seed, mu, phi, N1, N2,
+///       coordination with their errors, the steady flag), DIR/fits.json (per modes, N,
+///       kappa, h0: mu = mu_c + a J^n and phi = phi_c - b J^m with standard errors, over the
+///       steady runs), with --plot DIR/mu_phi_vs_J.png; oscillations: DIR/moduli.csv and
+///       DIR/moduli_vs_omega.png (G', G'' against omega)
 ///
 /// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped,
 /// and with --max-strain those from the first one past that strain on;
@@ -112,6 +122,10 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub transient_strain: f64,
+    /// With --sweep of rate runs, fit mu(J) and phi(J) over the drifting runs too (their halves
+    /// differ by more than three errors; by default only the steady ones are fitted).
+    #[arg(long, requires = "sweep")]
+    pub include_drifting: bool,
 }
 
 /// Which creep time a sweep fits and tabulates.
@@ -204,6 +218,17 @@ pub fn run(args: &Args) -> CmdResult {
     }
     if args.sweep {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
+        if let Ok(record) = read_record(&args.runs[0])
+            && !record.protocol.kind.is_creep()
+        {
+            return super::rheometer::sweep(
+                &args.runs,
+                &out,
+                args.plot,
+                args.transient_strain,
+                args.include_drifting,
+            );
+        }
         return sweep(
             &args.runs,
             &out,
@@ -842,6 +867,26 @@ fn seed_statistics(rows: &[SweepRow]) -> String {
     s
 }
 
+/// The folders of `dirs`, each once: a folder named twice (`runs/a` and `runs/a/`, or through a
+/// link) is counted once, with a warning.
+pub(super) fn distinct_folders(dirs: &[PathBuf]) -> Vec<&PathBuf> {
+    let mut seen: Vec<PathBuf> = Vec::new();
+    let mut out = Vec::new();
+    for dir in dirs {
+        let key = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+        if seen.contains(&key) {
+            warn(&format!(
+                "{} is given more than once: counted once",
+                dir.display()
+            ));
+        } else {
+            seen.push(key);
+            out.push(dir);
+        }
+    }
+    out
+}
+
 /// `softdyn analyze --sweep`.
 fn sweep(
     dirs: &[PathBuf],
@@ -856,18 +901,7 @@ fn sweep(
     let mut rows = Vec::new();
     let mut curves = Vec::new();
     let mut skipped = 0usize;
-    let mut seen: Vec<PathBuf> = Vec::new();
-    for dir in dirs {
-        // One folder named twice (runs/a and runs/a/, or through a link) is counted once.
-        let key = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
-        if seen.contains(&key) {
-            warn(&format!(
-                "{} is given more than once: counted once",
-                dir.display()
-            ));
-            continue;
-        }
-        seen.push(key);
+    for dir in distinct_folders(dirs) {
         match sweep_run(dir, h_sep, base)
             .and_then(|(row, series)| Ok((reading.apply(row)?, series)))
         {

@@ -6,6 +6,7 @@ pub mod rheometer;
 pub mod run;
 pub mod scene;
 pub mod shear;
+pub mod tile;
 pub mod timescales;
 pub mod two_body;
 

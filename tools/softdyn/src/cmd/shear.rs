@@ -13,7 +13,7 @@ use softdyn_experiment::shear::{
 };
 use softdyn_experiment::vtk;
 use softdyn_scene::run_folder as files;
-use softdyn_scene::{ContactScheme, Scene, Snapshot};
+use softdyn_scene::{ContactScheme, ProtocolKind, Scene, Snapshot};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -527,14 +527,36 @@ pub fn header(r: &RunRecord, shown: &Path) -> String {
         ),
         None => String::new(),
     };
+    let opt = |x: Option<f64>| x.map_or("-".to_owned(), short);
+    let protocol = match p.kind {
+        ProtocolKind::Creep => format!("tau = {} P, beta = {} t_St", short(p.tau), short(p.beta)),
+        ProtocolKind::Rate => format!(
+            "shear rate {} / t_St{}",
+            opt(p.shear_rate),
+            if p.constant_volume {
+                " at constant volume"
+            } else {
+                ""
+            }
+        ),
+        ProtocolKind::StressRamp => format!(
+            "stress ramp {} .. {} P over {} t_St each way",
+            opt(p.tau_min),
+            opt(p.tau_max),
+            opt(p.ramp_time)
+        ),
+        ProtocolKind::Oscillatory => format!(
+            "oscillation gamma0 = {}, omega = {} / t_St",
+            opt(p.amplitude),
+            opt(p.omega)
+        ),
+    };
     format!(
-        "shear run {}: N = {}, h0 = {}, kappa = {}, tau = {} P, beta = {} t_St, {step}dt = {} t_St ({} t_M, preset {})\n",
+        "shear run {}: N = {}, h0 = {}, kappa = {}, {protocol}, {step}dt = {} t_St ({} t_M, preset {})\n",
         shown.display(),
         r.scene.system.n,
         short(r.scene.material.h0),
         short(r.scene.material.kappa),
-        short(p.tau),
-        short(p.beta),
         num(r.scene.dt()),
         short(r.scene.numerics.dt_over_tm),
         r.scene.numerics.preset.name()

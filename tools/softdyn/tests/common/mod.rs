@@ -226,3 +226,19 @@ pub fn packing() -> &'static (PathBuf, PathBuf, String) {
         (dir.join("tiny.toml"), dir.join("packing.json"), summary)
     })
 }
+
+/// The header and the rows of a series file (`series.csv`), every value parsed as a number.
+pub fn series_columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).expect("series");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
