@@ -90,7 +90,8 @@ RAYON_NUM_THREADS=1 "$SOFTDYN" shear --packing "$PACKING" --tau 0.5 --beta 1 \
   --preset fast --t-max "$SOFTDYN_TST" --out "$out/softdyn-run" > "$out/softdyn-shear.log" 2>&1
 # A peer that fails (e.g. LAMMPS' explicit lubrication blowing up, "Lost atoms") is said and
 # left out of the table; the others are still timed and compared.
-rm -f "$out/yade-creep.json" "$out/lammps.log"
+want yade && rm -f "$out/yade-creep.json"
+want lammps && rm -f "$out/lammps.log"
 if want yade; then
   timeout 1800 yade -n -f2 -j1 -x "$here/yade_creep.py" "${YARGS[@]}" --load "$out/yade-state.yade.gz" \
     --shear-steps 0 --creep-steps "$YADE_STEPS" --out "$out/yade-creep.json" > "$out/yade-creep.log" 2>&1 \

@@ -394,14 +394,20 @@ pub fn drive(
         } else {
             0.0
         };
+        // Two decimals below 10 steps/s (large systems), whole numbers above.
+        let rate = if rate < 10.0 {
+            format!("{rate:.2}")
+        } else {
+            format!("{rate:.0}")
+        };
         bar.set_message(format!(
-            "t = {:.2}/{} t_St  gamma = {:.4}/{}  {:.0} steps/s",
-            p.time, p.t_max, p.strain, p.stop_strain, rate
+            "t = {:.2}/{} t_St  gamma = {:.4}/{}  {rate} steps/s",
+            p.time, p.t_max, p.strain, p.stop_strain
         ));
         lines.update(Some(done), || {
             format!(
-                "t = {:.3} / {} t_St, strain {:.4} / {}, {:.0} steps/s",
-                p.time, p.t_max, p.strain, p.stop_strain, rate
+                "t = {:.3} / {} t_St, strain {:.4} / {}, {rate} steps/s",
+                p.time, p.t_max, p.strain, p.stop_strain
             )
         });
     });
