@@ -244,7 +244,8 @@ pub struct RateFit {
     pub series: RunLabel,
     /// Runs fitted.
     pub runs: usize,
-    /// Runs of the series left out (drifting, unfinished, or with a non-positive J).
+    /// Runs of the series left out (drifting, unfinished, above `j_max`, or with a
+    /// non-positive J).
     pub left_out: usize,
     /// `mu = mu_c + a J^n` (`c = mu_c`, `p = n`), or why there is none.
     pub mu: Result<PowerFit, String>,
@@ -263,10 +264,23 @@ pub fn sort_rate_rows(rows: &mut [RateRow]) {
     });
 }
 
-/// The fits of every series of `rows`: over its finished runs, the steady ones only unless
-/// `include_drifting` (a drifting window still has a mean, with an error that understates its
-/// uncertainty).
-pub fn rate_fits(rows: &[RateRow], include_drifting: bool) -> Vec<RateFit> {
+/// The fraction by which a run's J may exceed [`FitSelection::j_max`] and still be fitted: J is
+/// measured (`gamma_dot / (3 pi p_yy)`), and `p_yy` is held at `P` to a fraction of a percent.
+pub const J_MAX_SLACK: f64 = 0.01;
+
+/// Which runs of a series [`rate_fits`] fits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitSelection {
+    /// Fit the drifting windows too (a drifting window still has a mean, with an error that
+    /// understates its uncertainty); otherwise the steady ones only.
+    pub include_drifting: bool,
+    /// Fit only the runs with `J <= j_max` (within [`J_MAX_SLACK`]; the power law describes the approach to the
+    /// quasi-static limit, not the jump to a jammed branch at large J).
+    pub j_max: Option<f64>,
+}
+
+/// The fits of every series of `rows` over its finished runs that `selection` takes.
+pub fn rate_fits(rows: &[RateRow], selection: FitSelection) -> Vec<RateFit> {
     let mut keys: Vec<_> = rows.iter().map(|r| r.label.series()).collect();
     keys.sort();
     keys.dedup();
@@ -276,8 +290,13 @@ pub fn rate_fits(rows: &[RateRow], include_drifting: bool) -> Vec<RateFit> {
             let used: Vec<&RateRow> = mine
                 .iter()
                 .copied()
-                .filter(|r| (r.steady || include_drifting) && r.unfinished.is_none())
+                .filter(|r| (r.steady || selection.include_drifting) && r.unfinished.is_none())
                 .filter(|r| r.viscous_number > 0.0)
+                .filter(|r| {
+                    selection
+                        .j_max
+                        .is_none_or(|j| r.viscous_number <= j * (1.0 + J_MAX_SLACK))
+                })
                 .collect();
             let points = |y: fn(&RateRow) -> (f64, f64)| -> Vec<(f64, f64, Option<f64>)> {
                 used.iter()
@@ -526,7 +545,11 @@ mod tests {
             }
         }
         sort_rate_rows(&mut rows);
-        let fits = rate_fits(&rows, false);
+        let steady = FitSelection {
+            include_drifting: false,
+            j_max: None,
+        };
+        let fits = rate_fits(&rows, steady);
         assert_eq!(fits.len(), 2);
         for f in &fits {
             assert_eq!((f.runs, f.left_out), (4, 1));
@@ -544,7 +567,16 @@ mod tests {
                 "{json}"
             );
         }
-        assert_eq!(rate_fits(&rows, true)[0].runs, 5);
+        let all = FitSelection {
+            include_drifting: true,
+            ..steady
+        };
+        assert_eq!(rate_fits(&rows, all)[0].runs, 5);
+        let below = FitSelection {
+            j_max: Some(1e-4),
+            ..all
+        };
+        assert_eq!(rate_fits(&rows, below)[0].runs, 3);
         let mut bad = analysis(1e-3, 0.2, true);
         bad["steady"].as_object_mut().unwrap().remove("phi_err");
         let e = RateRow::from_analysis(label(2e-3, 1), 0.0, false, None, &bad).unwrap_err();

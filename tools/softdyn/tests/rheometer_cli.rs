@@ -353,8 +353,8 @@ fn stored_runs(sweep: &str) -> Vec<String> {
 /// writes one row a run with the J of its imposed rate, fits each h0 to the numbers of an
 /// independent implementation of the fit (the workflow's earlier Python script, over the five
 /// points of each h0: mu_c = 0.1011 +- 0.0033, phi_c = 0.6601 +- 0.0016 at h0 = 2e-3), draws
-/// the figure; an oscillation among the rate runs is skipped, naming its folder; the stored
-/// oscillations give the moduli table and figure.
+/// the figure, fits only the J asked for with --fit-j-max; an oscillation among the rate runs
+/// is skipped, naming its folder; the stored oscillations give the moduli table and figure.
 #[test]
 fn a_sweep_of_rate_runs_gives_the_flow_curve_its_fits_and_figures() {
     let dir = workdir("rheometer-sweep");
@@ -437,6 +437,40 @@ fn a_sweep_of_rate_runs_gives_the_flow_curve_its_fits_and_figures() {
         drifting > 0 && fitted as usize == 15 - drifting,
         "{drifting} {fitted}"
     );
+
+    // --fit-j-max keeps the runs up to that J (within the 1 % of a measured p_yy).
+    let mut args = vec![
+        "analyze",
+        "--sweep",
+        "--out",
+        "low",
+        "--include-drifting",
+        "--fit-j-max",
+        "3e-4",
+    ];
+    args.extend(runs[..15].iter().map(String::as_str));
+    ok_stdout(&dir, &args);
+    let low = read_json(&dir.join("low/fits.json"));
+    for f in low["fits"].as_array().unwrap() {
+        assert_eq!(
+            (f["runs"].as_u64(), f["left_out"].as_u64()),
+            (Some(4), Some(1)),
+            "{f}"
+        );
+    }
+    let e = fails(
+        &dir,
+        &[
+            "analyze",
+            "--sweep",
+            "--out",
+            "x",
+            "--fit-j-max",
+            "0",
+            &runs[0],
+        ],
+    );
+    assert!(e.contains("--fit-j-max must be a positive"), "{e}");
 
     let mut args = vec!["analyze", "--sweep", "--out", "moduli", "--plot"];
     args.extend(oscillations.iter().map(String::as_str));

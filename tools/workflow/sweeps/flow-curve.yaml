@@ -38,6 +38,9 @@ J: [1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1]
 # Below J = 3e-3 the runs are sheared massless with the adaptive step (softdyn shear --massless
 # --preset adaptive): minutes instead of hours a point (flow-curve-low-J.yaml).
 adaptive_below_J: 3.0e-3
+# The fits of mu(J) and phi(J) over J <= 1e-3: above it mu jumps to a jammed branch at
+# h0 <= 1e-2 (docs/results.md, "The jump"), which the power laws do not describe.
+fit_j_max: 1.0e-3
 stop_strain: 2
 transient_strain: 1
 sample_strain: 0.005

@@ -7,6 +7,7 @@ use crate::record::read_record;
 use softdyn_analysis::plot::{
     OverlayCurve, PlotOptions, delta_vs_h0_figure, gamma_figure, gamma_overlay_figure,
 };
+use softdyn_analysis::rheometer_sweep::FitSelection;
 use softdyn_analysis::{
     ANALYSIS_SCHEMA_VERSION, Analysis, AnalysisError, BFit, DEFAULT_H_SEP, DeltaOptions, FitLine,
     RunParams, Series, State, SweepRow, analyze, fit_b, group_by_h0, t_sep_eq5, write_sweep_csv,
@@ -43,7 +44,8 @@ use std::path::{Path, PathBuf};
 ///       imposed-rate runs: DIR/flow_curve.csv (one row a run: h0, J, seed, mu, phi, N1, N2,
 ///       coordination with their errors, the steady flag), DIR/fits.json (per modes, N,
 ///       kappa, h0: mu = mu_c + a J^n and phi = phi_c - b J^m with standard errors, over the
-///       steady runs), with --plot DIR/mu_phi_vs_J.png; oscillations: DIR/moduli.csv and
+///       steady runs; --fit-j-max J: those up to J), with --plot DIR/mu_phi_vs_J.png;
+///       oscillations: DIR/moduli.csv and
 ///       DIR/moduli_vs_omega.png (G', G'' against omega)
 ///
 /// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped,
@@ -126,6 +128,10 @@ pub struct Args {
     /// differ by more than three errors; by default only the steady ones are fitted).
     #[arg(long, requires = "sweep")]
     pub include_drifting: bool,
+    /// With --sweep of rate runs, fit only the runs with J <= this (the power laws describe the
+    /// approach to the quasi-static limit, not a jump to a jammed branch at large J).
+    #[arg(long, value_name = "J", requires = "sweep", allow_hyphen_values = true)]
+    pub fit_j_max: Option<f64>,
 }
 
 /// Which creep time a sweep fits and tabulates.
@@ -221,12 +227,23 @@ pub fn run(args: &Args) -> CmdResult {
         if let Ok(record) = read_record(&args.runs[0])
             && !record.protocol.kind.is_creep()
         {
+            if let Some(j) = args.fit_j_max
+                && !(j.is_finite() && j > 0.0)
+            {
+                return Err(
+                    format!("--fit-j-max must be a positive viscous number, got {j}").into(),
+                );
+            }
+            let selection = FitSelection {
+                include_drifting: args.include_drifting,
+                j_max: args.fit_j_max,
+            };
             return super::rheometer::sweep(
                 &args.runs,
                 &out,
                 args.plot,
                 args.transient_strain,
-                args.include_drifting,
+                selection,
             );
         }
         return sweep(

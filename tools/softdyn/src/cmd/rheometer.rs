@@ -10,7 +10,7 @@ use softdyn_analysis::atomic_write;
 use softdyn_analysis::plot::{PlotOptions, flow_curve_figure, moduli_figure};
 use softdyn_analysis::rheology::{self, Reading, RheometerRun};
 use softdyn_analysis::rheometer_sweep::{
-    OscillationRow, RateFit, RateRow, RunLabel, rate_fits, sort_rate_rows, table_csv,
+    FitSelection, OscillationRow, RateFit, RateRow, RunLabel, rate_fits, sort_rate_rows, table_csv,
 };
 use softdyn_experiment::shear::{RunRecord, ShearProtocol};
 use softdyn_scene::ProtocolKind;
@@ -231,7 +231,7 @@ pub fn sweep(
     out: &Path,
     plot: bool,
     transient_strain: f64,
-    include_drifting: bool,
+    selection: FitSelection,
 ) -> CmdResult {
     let first = read_record(&dirs[0])?;
     let mut rows = match first.protocol.kind {
@@ -264,12 +264,13 @@ pub fn sweep(
                 return Err(format!("none of the {} run folders could be read", dirs.len()).into());
             }
             sort_rate_rows(rows);
-            let fits = rate_fits(rows, include_drifting);
+            let fits = rate_fits(rows, selection);
             let table = out.join("flow_curve.csv");
             atomic_write(&table, table_csv(rows)?.as_bytes())?;
             written.push(table);
             let json = serde_json::json!({
-                "include_drifting": include_drifting,
+                "include_drifting": selection.include_drifting,
+                "fit_j_max": selection.j_max,
                 "fits": fits.iter().map(RateFit::to_json).collect::<Vec<_>>(),
             });
             let path = out.join("fits.json");
@@ -277,7 +278,7 @@ pub fn sweep(
             bytes.push(b'\n');
             atomic_write(&path, &bytes)?;
             written.push(path);
-            report.push_str(&rate_report(rows, &fits, include_drifting));
+            report.push_str(&rate_report(rows, &fits, selection));
             let png = out.join("mu_phi_vs_J.png");
             if plot {
                 flow_curve_figure(
@@ -344,7 +345,7 @@ fn pm(value: f64, err: f64) -> String {
 }
 
 /// The table and the fits of an imposed-rate sweep as `softdyn analyze --sweep` prints them.
-fn rate_report(rows: &[RateRow], fits: &[RateFit], include_drifting: bool) -> String {
+fn rate_report(rows: &[RateRow], fits: &[RateFit], selection: FitSelection) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -369,17 +370,20 @@ fn rate_report(rows: &[RateRow], fits: &[RateFit], include_drifting: bool) -> St
         let l = &f.series;
         let _ = writeln!(
             s,
-            "{} modes, N = {}, kappa = {}, h0 = {}: {} {} runs fitted{}",
+            "{} modes, N = {}, kappa = {}, h0 = {}: {} {} runs{} fitted{}",
             l.modes,
             l.n,
             num(l.kappa),
             num(l.h0),
             f.runs,
-            if include_drifting {
+            if selection.include_drifting {
                 "finished"
             } else {
                 "steady"
             },
+            selection
+                .j_max
+                .map_or(String::new(), |j| format!(" at J <= {}", num(j))),
             if f.left_out > 0 {
                 format!(" ({} left out)", f.left_out)
             } else {
