@@ -25,7 +25,7 @@ pub use delta_vs_h0::{
 };
 pub use gamma::gamma_figure;
 pub use overlay::{OverlayCurve, gamma_overlay_figure};
-pub use rheometer::{flow_curve_figure, moduli_figure};
+pub use rheometer::{ModuliAxis, flow_curve_figure, moduli_figure};
 pub use scatter::{Marker, ScatterGroup, loglog_scatter_figure, scatter_marker};
 
 /// Size and title of a figure.

@@ -1,6 +1,6 @@
 //! The rheometer's figures: `mu_phi_vs_J.png` (the flow curve `mu(J)` and `phi(J)` with error
-//! bars and the fits `mu_c + a J^n`, `phi_c - b J^m`) and `moduli_vs_omega.png` (`G'` and `G''`
-//! against omega).
+//! bars and the fits `mu_c + a J^n`, `phi_c - b J^m`) and `moduli_vs_omega.png` or
+//! `moduli_vs_amplitude.png` (`G'` and `G''` against omega or gamma0).
 
 use super::PlotOptions;
 use super::frame::{Chart, PALETTE, build_chart, draw_legend, fs, nice, padded};
@@ -234,12 +234,56 @@ pub fn flow_curve_figure(
     })
 }
 
-/// `moduli_vs_omega.png`: `G'` (filled circles, solid line) and `G''` (open circles, dashed
-/// line) against omega, log-log, one colour a series and amplitude, bars of the spread over
-/// the cycles. Values `<= 0` cannot be drawn on the log axis and are left out (the title says
-/// how many).
+/// What the moduli are drawn against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModuliAxis {
+    /// A frequency sweep: against omega, one curve a series and amplitude.
+    Omega,
+    /// An amplitude sweep: against gamma0, one curve a series and omega.
+    Amplitude,
+}
+
+impl ModuliAxis {
+    /// The axis of a sweep: the amplitude when the rows have several amplitudes and a single
+    /// omega, omega otherwise.
+    pub fn of(rows: &[OscillationRow]) -> ModuliAxis {
+        let distinct = |f: fn(&OscillationRow) -> f64| {
+            let mut v: Vec<u64> = rows.iter().map(|r| f(r).to_bits()).collect();
+            v.sort_unstable();
+            v.dedup();
+            v.len()
+        };
+        if distinct(|r| r.amplitude) > 1 && distinct(|r| r.omega) == 1 {
+            ModuliAxis::Amplitude
+        } else {
+            ModuliAxis::Omega
+        }
+    }
+
+    /// The file name of the figure: `moduli_vs_omega.png` or `moduli_vs_amplitude.png`.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            ModuliAxis::Omega => "moduli_vs_omega.png",
+            ModuliAxis::Amplitude => "moduli_vs_amplitude.png",
+        }
+    }
+
+    /// `(the abscissa, the other variable)` of a row.
+    fn split(self, r: &OscillationRow) -> (f64, f64) {
+        match self {
+            ModuliAxis::Omega => (r.omega, r.amplitude),
+            ModuliAxis::Amplitude => (r.amplitude, r.omega),
+        }
+    }
+}
+
+/// `moduli_vs_omega.png` or `moduli_vs_amplitude.png` ([`ModuliAxis`]): `G'` (filled circles,
+/// solid line) and `G''` (open circles, dashed line) against omega or gamma0, log-log, one
+/// colour a series and value of the other variable, bars of the spread over the cycles.
+/// Values `<= 0` cannot be drawn on the log axis and are left out (the title says how many).
 pub fn moduli_figure(
     rows: &[OscillationRow],
+    axis: ModuliAxis,
     path: &Path,
     opts: &PlotOptions,
 ) -> Result<(), AnalysisError> {
@@ -247,7 +291,8 @@ pub fn moduli_figure(
         path: path.display().to_string(),
         message: message.to_string(),
     };
-    let (w0, w1) = range(rows.iter().map(|r| r.omega)).ok_or_else(|| fail("no omega > 0"))?;
+    let (w0, w1) =
+        range(rows.iter().map(|r| axis.split(r).0)).ok_or_else(|| fail("no abscissa > 0"))?;
     let (g0, g1) = range(rows.iter().flat_map(|r| [r.g_storage, r.g_loss]))
         .ok_or_else(|| fail("no modulus > 0"))?;
     let dropped = rows
@@ -269,7 +314,10 @@ pub fn moduli_figure(
         let mut chart = build_chart(&root, &title, 22.0, opts, x_axis, (y0..y1).log_scale())?;
         chart
             .configure_mesh()
-            .x_desc("ω (1/t_St)")
+            .x_desc(match axis {
+                ModuliAxis::Omega => "ω (1/t_St)",
+                ModuliAxis::Amplitude => "γ0",
+            })
             .y_desc("G', G'' (P)")
             .x_label_formatter(&|x| nice(*x))
             .y_label_formatter(&|y| nice(*y))
@@ -279,20 +327,24 @@ pub fn moduli_figure(
             .map_err(perr)?;
         let mut drawn: Vec<(&RunLabel, f64)> = Vec::new();
         for r in rows {
+            let other = axis.split(r).1;
             if drawn
                 .iter()
-                .any(|(l, a)| same_series(l, &r.label) && *a == r.amplitude)
+                .any(|(l, o)| same_series(l, &r.label) && *o == other)
             {
                 continue;
             }
             let colour = PALETTE[drawn.len() % PALETTE.len()];
-            drawn.push((&r.label, r.amplitude));
+            drawn.push((&r.label, other));
             let mut mine: Vec<&OscillationRow> = rows
                 .iter()
-                .filter(|s| same_series(&s.label, &r.label) && s.amplitude == r.amplitude)
+                .filter(|s| same_series(&s.label, &r.label) && axis.split(s).1 == other)
                 .collect();
-            mine.sort_by(|a, b| a.omega.total_cmp(&b.omega));
-            let label = format!("{}, γ0 = {}", series_label(&r.label), r.amplitude);
+            mine.sort_by(|a, b| axis.split(a).0.total_cmp(&axis.split(b).0));
+            let label = match axis {
+                ModuliAxis::Omega => format!("{}, γ0 = {}", series_label(&r.label), other),
+                ModuliAxis::Amplitude => format!("{}, ω = {}", series_label(&r.label), other),
+            };
             for (storage, name) in [(true, "G'"), (false, "G''")] {
                 let pts: Vec<Point> = mine
                     .iter()
@@ -302,7 +354,7 @@ pub fn moduli_figure(
                         } else {
                             (s.g_loss, s.g_loss_sd)
                         };
-                        (s.omega, g, sd.unwrap_or(0.0), storage)
+                        (axis.split(s).0, g, sd.unwrap_or(0.0), storage)
                     })
                     .filter(|p| p.1 > 0.0 && p.1.is_finite())
                     .collect();
@@ -324,4 +376,55 @@ pub fn moduli_figure(
         root.present().map_err(perr)?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(omega: f64, amplitude: f64) -> OscillationRow {
+        OscillationRow {
+            label: RunLabel {
+                run: format!("w-{omega}_a-{amplitude}"),
+                modes: "normal".into(),
+                n: 1000,
+                kappa: 1e-3,
+                h0: 2e-3,
+                seed: 1,
+            },
+            omega,
+            amplitude,
+            g_storage: 5.0 / (1.0 + amplitude),
+            g_storage_sd: Some(0.1),
+            g_loss: 2.0,
+            g_loss_sd: None,
+            phase: 0.4,
+            third_harmonic: amplitude,
+            cycles: 4,
+            stop_reason: None,
+            unfinished: None,
+        }
+    }
+
+    /// One omega and several amplitudes is an amplitude sweep, drawn against gamma0; anything
+    /// else against omega; both figures are written.
+    #[test]
+    fn the_axis_follows_what_the_sweep_varies() {
+        let amplitudes: Vec<_> = [1e-3, 1e-2, 0.1].iter().map(|&a| row(0.12, a)).collect();
+        let omegas: Vec<_> = [0.01, 0.1, 1.0].iter().map(|&w| row(w, 0.01)).collect();
+        assert_eq!(ModuliAxis::of(&amplitudes), ModuliAxis::Amplitude);
+        assert_eq!(ModuliAxis::of(&omegas), ModuliAxis::Omega);
+        assert_eq!(ModuliAxis::of(&amplitudes[..1]), ModuliAxis::Omega);
+        let dir = std::env::temp_dir().join(format!("softdyn-moduli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (rows, axis) in [
+            (&amplitudes, ModuliAxis::Amplitude),
+            (&omegas, ModuliAxis::Omega),
+        ] {
+            let path = dir.join(axis.file_name());
+            moduli_figure(rows, axis, &path, &PlotOptions::default()).unwrap();
+            assert!(std::fs::read(&path).unwrap().starts_with(b"\x89PNG"));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -46,7 +46,8 @@ use std::path::{Path, PathBuf};
 ///       kappa, h0: mu = mu_c + a J^n and phi = phi_c - b J^m with standard errors, over the
 ///       steady runs; --fit-j-max J: those up to J), with --plot DIR/mu_phi_vs_J.png;
 ///       oscillations: DIR/moduli.csv and
-///       DIR/moduli_vs_omega.png (G', G'' against omega)
+///       DIR/moduli_vs_omega.png (G', G'' against omega; DIR/moduli_vs_amplitude.png for an
+///       amplitude sweep at one omega)
 ///
 /// The rule: rows with t <= 3 beta (the elastic jump and the ramp; --skip-ramp) are skipped,
 /// and with --max-strain those from the first one past that strain on;

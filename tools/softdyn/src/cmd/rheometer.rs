@@ -7,7 +7,7 @@ use super::analyze::{distinct_folders, read_series, unfinished};
 use crate::output::{BoxError, num, warn};
 use crate::record::read_record;
 use softdyn_analysis::atomic_write;
-use softdyn_analysis::plot::{PlotOptions, flow_curve_figure, moduli_figure};
+use softdyn_analysis::plot::{ModuliAxis, PlotOptions, flow_curve_figure, moduli_figure};
 use softdyn_analysis::rheology::{self, Reading, RheometerRun};
 use softdyn_analysis::rheometer_sweep::{
     FitSelection, OscillationRow, RateFit, RateRow, RunLabel, rate_fits, sort_rate_rows, table_csv,
@@ -224,7 +224,8 @@ fn sweep_row(dir: &Path, transient_strain: f64, rows: &mut SweepRows) -> Result<
 
 /// `softdyn analyze --sweep` of rheometer runs (the protocol of the first run): imposed rates
 /// give `flow_curve.csv`, `fits.json` and with `plot` `mu_phi_vs_J.png`; oscillations
-/// `moduli.csv` and `moduli_vs_omega.png`. A folder that cannot be read is skipped with a
+/// `moduli.csv` and `moduli_vs_omega.png` (`moduli_vs_amplitude.png` for an amplitude sweep at
+/// one omega). A folder that cannot be read is skipped with a
 /// warning; a sweep of stress ramps is refused (each ramp is a flow curve of its own).
 pub fn sweep(
     dirs: &[PathBuf],
@@ -319,9 +320,10 @@ pub fn sweep(
             atomic_write(&table, table_csv(rows)?.as_bytes())?;
             written.push(table);
             report.push_str(&moduli_report(rows));
-            let png = out.join("moduli_vs_omega.png");
+            let axis = ModuliAxis::of(rows);
+            let png = out.join(axis.file_name());
             if plot {
-                moduli_figure(rows, &png, &PlotOptions::default())?;
+                moduli_figure(rows, axis, &png, &PlotOptions::default())?;
                 written.push(png);
             }
         }
