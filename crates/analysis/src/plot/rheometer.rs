@@ -3,6 +3,7 @@
 //! `moduli_vs_amplitude.png` (`G'` and `G''` against omega or gamma0).
 
 use super::PlotOptions;
+use super::delta_vs_h0::readable_log_range;
 use super::frame::{Chart, PALETTE, build_chart, draw_legend, fs, nice, padded};
 use super::render::{DrawResult, perr, render_atomic, white_root};
 use crate::error::AnalysisError;
@@ -132,8 +133,8 @@ pub fn flow_curve_figure(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
             (a.min(r.phi - r.phi_err), b.max(r.phi + r.phi_err))
         });
-    let (jx0, jx1) = (j0 / 2.0, j1 * 2.0);
-    let (my0, my1) = (m0 / 1.5, m1 * 1.5);
+    let (jx0, jx1) = readable_log_range(j0 / 2.0, j1 * 2.0);
+    let (my0, my1) = readable_log_range(m0 / 1.5, m1 * 1.5);
     let (py0, py1) = padded(p0, p1, 0.08);
     let title = opts.title.clone().unwrap_or_else(|| {
         "Flow curve at imposed pressure (filled: steady; open: the window drifts)".to_string()
@@ -307,7 +308,9 @@ pub fn moduli_figure(
     if dropped > 0 {
         title.push_str(&format!("; {dropped} value(s) <= 0 not drawn"));
     }
-    let (x0, x1, y0, y1) = (w0 / 2.0, w1 * 2.0, g0 / 2.0, g1 * 2.0);
+    // Each log axis starts at a power of ten when it spans fewer than two, so that it has ticks.
+    let (x0, x1) = readable_log_range(w0 / 2.0, w1 * 2.0);
+    let (y0, y1) = readable_log_range(g0 / 2.0, g1 * 2.0);
     render_atomic(path, opts, |tmp| {
         let root = white_root(tmp, opts)?;
         let x_axis = (x0..x1).log_scale();
