@@ -93,6 +93,19 @@ def test_a_packing_saved_again_is_the_same_file(pair, tmp_path):
     assert same_bytes(tmp_path / "again.json", pair["base"] / "py" / "packing.json")
 
 
+def test_a_tiled_packing_is_the_cli_replica(pair, cli, tmp_path):
+    big = pair["packing"].tile(2)
+    assert big.n == 8 * pair["packing"].n and big.path is None
+    assert big.cell.sides == tuple(2 * x for x in pair["packing"].cell.sides)
+    s, t = pair["packing"].summary, big.summary
+    assert t["pairs"] == 8 * s["pairs"] and t["packing_fraction"] == pytest.approx(s["packing_fraction"], rel=1e-12)
+    big.save(tmp_path / "py.json")
+    cli("tile", "--packing", pair["base"] / "py" / "packing.json", "--copies", "2", "--out", tmp_path / "cli.json")
+    assert same_bytes(tmp_path / "py.json", tmp_path / "cli.json")
+    with pytest.raises(softdyn.StateError, match="--copies must be between 1 and 64"):
+        pair["packing"].tile(0)
+
+
 def test_a_folder_with_a_run_is_refused_and_a_finished_run_not_resumed(pair):
     with pytest.raises(softdyn.RunError, match="already holds a run"):
         softdyn.shear(pair["packing"], pair["run"].path)

@@ -124,6 +124,8 @@ class Packing:
         """The file it was read from or last saved to."""
     def save(self, path: PathLike) -> None:
         """Writes the state file (exact, atomic), as ``softdyn prepare --out``."""
+    def tile(self, copies: int) -> Packing:
+        """The ``copies x copies x copies`` periodic replica (``softdyn tile``), in memory."""
 
 class Run:
     """A shear run's folder: ``series.csv``, ``run.json``, states, analysis."""

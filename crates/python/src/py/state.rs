@@ -248,6 +248,16 @@ impl PyPacking {
         Ok(())
     }
 
+    /// The `copies x copies x copies` periodic replica of this state in a cell `copies` times
+    /// as large in each direction, every pair's contact state copied (`softdyn tile`): the same
+    /// packing fraction, stress and gaps at `copies^3` times the particles. In memory until
+    /// saved; a checkpoint cannot be tiled (a `StateError` says so).
+    fn tile(&self, py: Python<'_>, copies: usize) -> PyResult<PyPacking> {
+        let big = softdyn_packing::tile(&self.snap, copies)
+            .map_err(|e| state_error(py, &format!("{}: {e}", self.label())))?;
+        Ok(PyPacking::new(big, None))
+    }
+
     fn __repr__(&self) -> String {
         let c = &self.snap.cell;
         let path = self
