@@ -251,6 +251,8 @@ pub struct RateFit {
     pub mu: Result<PowerFit, String>,
     /// `phi = phi_c - b J^m` fitted as `phi_c + a J^m` (`b = -a`), or why there is none.
     pub phi: Result<PowerFit, String>,
+    /// The smallest and largest J fitted (`None` without a run fitted).
+    pub j_range: Option<(f64, f64)>,
 }
 
 /// The rows sorted by series, then J, then seed.
@@ -306,7 +308,15 @@ pub fn rate_fits(rows: &[RateRow], selection: FitSelection) -> Vec<RateFit> {
                     })
                     .collect()
             };
+            let j_range = used
+                .iter()
+                .map(|r| r.viscous_number)
+                .fold(None, |acc, j| match acc {
+                    None => Some((j, j)),
+                    Some((lo, hi)) => Some((f64::min(lo, j), f64::max(hi, j))),
+                });
             RateFit {
+                j_range,
                 series: mine[0].label.clone(),
                 runs: used.len(),
                 left_out: mine.len() - used.len(),

@@ -110,7 +110,7 @@ fn range(xs: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// `mu_phi_vs_J.png`: `mu(J)` (log-log, left) and `phi(J)` (log J, right) of every series,
 /// one colour a series, steady points filled and drifting ones open, bars of one standard
-/// error, and each series' fits as lines over its J range.
+/// error, and each series' fits as lines over the J range they were fitted on.
 pub fn flow_curve_figure(
     rows: &[RateRow],
     fits: &[RateFit],
@@ -219,8 +219,9 @@ pub fn flow_curve_figure(
                 (py0, py1),
                 (&label, true),
             )?;
-            let span = range(mine.iter().map(|s| s.viscous_number)).unwrap_or((j0, j1));
             if let Some(f) = fits.iter().find(|f| same_series(&f.series, &r.label)) {
+                // Over the J range fitted only: no extrapolation drawn.
+                let span = f.j_range.unwrap_or((j0, j1));
                 if let Ok(m) = &f.mu {
                     draw_fit(&mut mu, m, span, (my0, my1), colour)?;
                 }
