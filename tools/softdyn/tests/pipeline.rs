@@ -871,14 +871,13 @@ fn killed_process_resumes_to_the_uninterrupted_run() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     std::thread::sleep(delay);
-    let finished = child.try_wait().expect("poll").is_some();
     child.kill().expect("kill");
     child.wait().expect("reap");
-    if !finished {
-        assert!(
-            !dir.join("killed/final.json").exists(),
-            "killed before the end"
-        );
+    // What decides is run.json: the kill can land after the last step, even after final.json
+    // was written but before run.json took the stop reason (it is written last); a run without
+    // a stop reason is resumed, which repeats the end to the same bytes.
+    let record = read_json(&dir.join("killed/run.json"));
+    if record["stop_reason"].is_null() {
         ok_stdout(&dir, &["shear", "--resume", "killed/"]);
     }
     assert_same_run(&dir.join("whole"), &dir.join("killed"));
