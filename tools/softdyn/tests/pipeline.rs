@@ -9,7 +9,8 @@
 mod common;
 
 use common::{
-    SHORT_RUN, bin, fails, ok_stdout, packing, read_json, softdyn, steps_to, time_step, workdir,
+    SHORT_RUN, bin, fails, ok_stdout, packing, read_json, series_columns, softdyn, steps_to,
+    time_step, workdir,
 };
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -27,26 +28,6 @@ fn number_after(text: &str, label: &str) -> f64 {
         .collect();
     word.parse()
         .unwrap_or_else(|_| panic!("`{word}` after `{label}` is not a number"))
-}
-
-/// The rows of a series.csv as (header, rows of numbers).
-fn series_rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).expect("read series.csv");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("a header line")
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.parse().expect("a number in series.csv"))
-                .collect()
-        })
-        .collect();
-    (header, rows)
 }
 
 #[test]
@@ -92,7 +73,7 @@ fn pipeline_prepare_shear_analyze_as_separate_processes() {
     let dt = time_step(Path::new(packing));
 
     // series.csv: the columns below, a row every 0.01 t_St from 0 to 1.5, tau(t) of the ramp.
-    let (header, rows) = series_rows(&run.join("series.csv"));
+    let (header, rows) = series_columns(&run.join("series.csv"));
     for col in [
         "t",
         "gamma",
@@ -1030,7 +1011,7 @@ fn massless_pipeline(resume: bool) {
     assert_eq!(b[0], record["steps"].as_u64().unwrap(), "{b:?}");
     assert!(b[1] >= b[0] && b[2] >= b[1] + b[0] && b[3] >= b[1], "{b:?}");
     // The massless packing sheared: the strain grew under the applied stress.
-    let (_, rows) = series_rows(&dir.join("whole/series.csv"));
+    let (_, rows) = series_columns(&dir.join("whole/series.csv"));
     let last = rows.last().expect("rows");
     assert!(last[1] > 1e-3, "gamma {}", last[1]);
 }
@@ -1123,7 +1104,7 @@ fn adaptive_step_records_its_steps_and_resumes_byte_identical() {
         balance(&dir.join("whole"))[0],
         "every attempt is one force balance: {control}"
     );
-    let (header, rows) = series_rows(&dir.join("whole/series.csv"));
+    let (header, rows) = series_columns(&dir.join("whole/series.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (t, dt) = (col("t"), col("dt"));
     let tm = 1e-3 / (3.0 * std::f64::consts::PI);
