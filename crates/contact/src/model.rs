@@ -366,6 +366,9 @@ pub trait PairState:
     fn branch(&self) -> Vector3<f64>;
     /// Gap rate `dh/dt` of the last implicit update (0 after any other).
     fn gap_rate(&self) -> f64;
+    /// The state with its gap set to `gap` (`d`), all else kept: where a multistep scheme
+    /// starts the gap update of a step (the second-order overdamped step's `h_n + a dt s_n`).
+    fn with_gap(&self, gap: f64) -> Self;
     /// Normal deflection at the last update, `delta_n = |l| - (R_i + R_j) - h`.
     fn delta_n(&self, radius_sum: f64) -> f64 {
         self.branch().norm() - radius_sum - self.gap()
@@ -469,6 +472,9 @@ impl PairState for NormalState {
     fn gap_rate(&self) -> f64 {
         self.gap_rate
     }
+    fn with_gap(&self, gap: f64) -> Self {
+        NormalState { gap, ..*self }
+    }
     fn swapped(&self) -> Self {
         NormalState {
             gap: self.gap,
@@ -520,6 +526,9 @@ impl PairState for FullState {
     }
     fn gap_rate(&self) -> f64 {
         self.gap_rate
+    }
+    fn with_gap(&self, gap: f64) -> Self {
+        FullState { gap, ..*self }
     }
     fn swapped(&self) -> Self {
         FullState {

@@ -5,8 +5,8 @@ use nalgebra::Vector3;
 use softdyn_cell::{Cell, NeighbourParams, PairId};
 use softdyn_contact::{FullModel, Material, Modes, NormalModel, Scheme};
 use softdyn_integrator::{
-    CellDrive, Continuation, Numerics, Observables, ParticleScheme, Particles, StepControl,
-    StepControlState, StepError, StoredPair, System,
+    CellDrive, Continuation, Numerics, Observables, OverdampedOrder, ParticleScheme, Particles,
+    StepControl, StepControlState, StepError, StoredPair, System,
 };
 use softdyn_scene::{ContactScheme, Scene, StepControlRecord};
 
@@ -299,8 +299,9 @@ impl Simulation {
         with_system!(self, s => s.balance_stats())
     }
 
-    /// Switches the adaptive step of `scene` on (`numerics.tolerance`; nothing to do without
-    /// one), from the state `saved` of a checkpoint or, without it, from the first step.
+    /// Sets the time stepping of `scene`: the order of the massless step (`numerics.order`)
+    /// and the adaptive step (`numerics.tolerance`; a fixed step without one), from the state
+    /// `saved` of a checkpoint or, without it, from the first step.
     pub fn set_step_control(
         &mut self,
         scene: &Scene,
@@ -315,6 +316,11 @@ impl Simulation {
             rejected: r.rejected,
             failed: r.failed,
         });
+        let order = match scene.numerics.order {
+            Some(2) => OverdampedOrder::Second,
+            _ => OverdampedOrder::First,
+        };
+        with_system!(self, s => s.set_overdamped_order(order))?;
         with_system!(self, s => s.set_step_control(control, state))?;
         Ok(())
     }

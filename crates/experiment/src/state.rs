@@ -19,10 +19,12 @@ use nalgebra::{Matrix3, Vector3};
 use softdyn_cell::{Cell, CellError, PairId};
 use softdyn_contact::FullState;
 use softdyn_integrator::{
-    CellDrive, Continuation, EnergyLedger, GearHistory, KickInertia, Numerics, Particles,
-    StoredPair,
+    CellDrive, Continuation, EnergyLedger, GearHistory, KickInertia, MultistepHistory, Numerics,
+    Particles, StoredPair,
 };
-use softdyn_scene::{CellRecord, PairRecord, ParticleRecord, Scene, Snapshot, StateKind};
+use softdyn_scene::{
+    CellRecord, MultistepRecord, PairRecord, ParticleRecord, Scene, Snapshot, StateKind,
+};
 
 const DERIVATIVES: usize = 6;
 const CELL_EXTRA: usize = 4 + 9;
@@ -166,12 +168,21 @@ impl Simulation {
                 },
             })
             .collect();
+        // The gap secants of the second-order step, sorted by pair as the pairs are.
+        let mut secants = c.gap_secants.iter().peekable();
         snap.pairs = self
             .pairs()
             .iter()
             .map(|pair| {
                 let (i, j) = pair.id.indices();
                 let s = &pair.state;
+                while secants.peek().is_some_and(|(id, _)| *id < pair.id) {
+                    secants.next();
+                }
+                let gap_secant = secants
+                    .peek()
+                    .filter(|(id, _)| *id == pair.id)
+                    .map(|(_, s)| *s);
                 PairRecord {
                     i,
                     j,
@@ -180,9 +191,15 @@ impl Simulation {
                     theta: a3(&s.theta),
                     branch: a3(&s.branch),
                     gap_rate: s.gap_rate,
+                    gap_secant,
                 }
             })
             .collect();
+        snap.multistep = c.multistep.as_ref().map(|m| MultistepRecord {
+            dt: m.dt,
+            secant: m.secant.iter().map(a3).collect(),
+            cell_secant: m.cell_secant,
+        });
         snap
     }
 
@@ -253,6 +270,16 @@ impl Simulation {
                         }),
                         _ => None,
                     },
+                    multistep: snap.multistep.as_ref().map(|m| MultistepHistory {
+                        dt: m.dt,
+                        secant: m.secant.iter().map(|s| v3(*s)).collect(),
+                        cell_secant: m.cell_secant,
+                    }),
+                    gap_secants: snap
+                        .pairs
+                        .iter()
+                        .filter_map(|r| Some((PairId::new(r.i, r.j), r.gap_secant?)))
+                        .collect(),
                 })
             }
             _ => None,

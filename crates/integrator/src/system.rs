@@ -17,12 +17,15 @@ mod backup;
 mod build;
 mod gear;
 mod motion;
+mod multistep;
 mod overdamped;
 mod pairs;
 mod verlet;
 use adaptive::Adaptive;
 pub use adaptive::{StepControl, StepControlState};
 use backup::Backup;
+use multistep::Multistep;
+pub use multistep::{MultistepHistory, OverdampedOrder};
 pub use overdamped::{
     BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS,
     OVERDAMPED_TOLERANCE,
@@ -186,6 +189,8 @@ pub struct System<M: ContactModel> {
     od: OverdampedWork,
     /// The adaptive step's bounds and state (`None`: the fixed `numerics.dt`).
     adaptive: Option<Adaptive>,
+    /// The order of the overdamped scheme and the second order's history.
+    multistep: Multistep,
     /// Time and step count of the state in the backup.
     backup_time: f64,
     backup_step: u64,
@@ -227,6 +232,14 @@ pub struct Continuation {
     /// takes it from here.
     #[serde(default)]
     pub kick: Option<KickInertia>,
+    /// The second-order overdamped step's history ([`OverdampedOrder::Second`]; `None` with
+    /// the first order or before its first step).
+    #[serde(default)]
+    pub multistep: Option<MultistepHistory>,
+    /// Of the second-order step, each pair's gap secant rate over the last step (`d / t_St`),
+    /// sorted by pair; empty otherwise.
+    #[serde(default)]
+    pub gap_secants: Vec<(PairId, f64)>,
 }
 
 /// The masses and moments of inertia of [`ParticleScheme::Scaled`]'s kicks (`m`, `J` of each
@@ -425,6 +438,14 @@ impl<M: ContactModel> System<M> {
             kick: (self.numerics.particle_scheme == ParticleScheme::Scaled
                 && !self.scaled.kick.mass.is_empty())
             .then(|| self.scaled.kick.clone()),
+            multistep: self.multistep.history.clone(),
+            gap_secants: self
+                .list
+                .pairs()
+                .iter()
+                .zip(&self.states)
+                .filter_map(|(id, t)| Some((*id, t.as_ref()?.gap_secant?)))
+                .collect(),
         }
     }
 
@@ -435,7 +456,9 @@ impl<M: ContactModel> System<M> {
         if self.adaptive.is_some() {
             self.step_adaptive()
         } else {
-            self.step_fixed()
+            self.step_fixed()?;
+            self.accept_multistep();
+            Ok(())
         }
     }
 

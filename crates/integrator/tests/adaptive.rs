@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{Fcc, bits, massless_packing, material, numerics, pulled_pair, restarted};
+use common::{Fcc, bits, massless_packing, material, numerics, on_threads, pulled_pair, restarted};
 use softdyn_contact::{
     ContactModel, FullModel, Modes, NormalModel, PairState, Scheme, TwoBodyConfig,
 };
@@ -164,11 +164,7 @@ fn adaptive_steps_are_bit_identical_across_threads_and_restarts() {
         s
     };
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = start();
             s.run(30).unwrap();
             (

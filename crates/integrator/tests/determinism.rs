@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{Fcc, material, numerics, randomise_velocities};
+use common::{Fcc, material, numerics, on_threads, randomise_velocities};
 use softdyn_contact::{ContactModel, FullModel, Modes, NormalModel, Scheme};
 use softdyn_integrator::{CellDrive, ParticleScheme, System};
 
@@ -35,11 +35,7 @@ fn run<M: ContactModel>(
     randomise_velocities(&mut p, 1.0, 10.0, 3);
     cell.set_rates(2.0, 0.0).unwrap();
     let dt = 0.2 * model.material().maxwell_time();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_threads(threads, || {
         let mut s = System::new(
             model,
             p,

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{Fcc, bits, massless_packing, material, numerics, pulled_pair, restarted};
+use common::{Fcc, bits, massless_packing, material, numerics, on_threads, pulled_pair, restarted};
 use softdyn_contact::{
     ContactModel, FullModel, Modes, NormalModel, PairState, Scheme, TwoBodyConfig, run_two_body,
 };
@@ -171,11 +171,7 @@ fn newton_converges_quadratically_with_the_geometric_stiffness() {
 fn overdamped_steps_are_bit_identical_across_threads_and_restarts() {
     let m = material(1e-3, 1e-2);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = packed(FullModel::new(m, Modes::ALL).unwrap(), 100.0);
             s.run(40).unwrap();
             (

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Fcc, material, numerics, randomise_velocities, restarted};
+use common::{Fcc, material, numerics, on_threads, randomise_velocities, restarted};
 use nalgebra::Vector3;
 use softdyn_cell::Cell;
 use softdyn_contact::{ContactModel, FullModel, Modes, Scheme};
@@ -105,11 +105,7 @@ fn fingerprint<M: ContactModel>(s: &System<M>) -> String {
 #[test]
 fn scaled_is_bit_identical_across_threads_and_restarts() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = packed(ParticleScheme::Scaled, 30.0);
             s.run(200).unwrap();
             fingerprint(&s)
@@ -171,11 +167,7 @@ fn velocity_damping_decays_a_free_particle_exactly() {
 #[test]
 fn large_systems_are_bit_identical_across_threads() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let m = material(1e-3, 1e-2);
             let mut spec = Fcc::dense(8);
             spec.cells = [8, 8, 16];

@@ -100,6 +100,10 @@ pub fn without_continuation(snap: &Snapshot) -> Snapshot {
     }
     clean.cell.extra.clear();
     clean.progress = None;
+    clean.multistep = None;
+    for p in &mut clean.pairs {
+        p.gap_secant = None;
+    }
     clean
 }
 
@@ -199,6 +203,7 @@ pub fn tile(snap: &Snapshot, copies: usize) -> Result<Snapshot, TileError> {
                     theta: neg(pair.theta),
                     branch: neg(pair.branch),
                     gap_rate: pair.gap_rate,
+                    gap_secant: pair.gap_secant,
                 }
             });
         }

@@ -227,6 +227,7 @@ fn set_override(o: &mut Overrides, path: &str, value: &Value) -> Result<bool, Ke
         "numerics.skin" => o.skin = typed(path, value)?,
         "numerics.tolerance" => o.tolerance = typed(path, value)?,
         "numerics.dt_max_over_tm" => o.dt_max_over_tm = typed(path, value)?,
+        "numerics.order" => o.order = typed(path, value)?,
         "protocol.tau" => o.tau = typed(path, value)?,
         "protocol.beta" => o.beta = typed(path, value)?,
         "protocol.t_max" => o.t_max = typed(path, value)?,

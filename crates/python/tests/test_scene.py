@@ -65,6 +65,8 @@ def test_replace_follows_the_command_lines_rules_for_presets_and_protocols():
         ({"h0": float("nan")}, "material.h0", "finite"),
         ({"n": 1.5}, "system.n", "not valid"),
         ({"preset": "quick"}, "numerics.preset", "not valid"),
+        ({"order": 3}, "numerics.order", "1 \\(backward Euler\\) or 2"),
+        ({"order": 2}, "numerics.order", "needs numerics.particle_scheme"),
         ({"h00": 1.0}, "h00", "not a known scene key"),
         ({"material.h00": 1.0}, "material.h00", "not a known key"),
     ],

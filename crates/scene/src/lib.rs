@@ -51,8 +51,8 @@ pub use scene::{
     SCENE_FORMAT_VERSION, Scene, SizeDistribution, System, TYPICAL_PACKING_FRACTION,
 };
 pub use snapshot::{
-    CellRecord, PairRecord, ParticleRecord, ProgressRecord, SOFTDYN_VERSION, STATE_FORMAT,
-    STATE_FORMAT_VERSION, Snapshot, StateKind, StepControlRecord, TrackedPairRecord,
+    CellRecord, MultistepRecord, PairRecord, ParticleRecord, ProgressRecord, SOFTDYN_VERSION,
+    STATE_FORMAT, STATE_FORMAT_VERSION, Snapshot, StateKind, StepControlRecord, TrackedPairRecord,
 };
 
 /// The complete commented default scene (`softdyn scene --default`): every key with its

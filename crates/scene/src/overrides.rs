@@ -47,6 +47,8 @@ pub struct Overrides {
     pub tolerance: Option<f64>,
     /// `--dt-max-over-tm`: `numerics.dt_max_over_tm`.
     pub dt_max_over_tm: Option<f64>,
+    /// `--order`: `numerics.order`.
+    pub order: Option<u32>,
     /// `--tau`: `protocol.tau`.
     pub tau: Option<f64>,
     /// `--beta`: `protocol.beta`.
@@ -80,7 +82,7 @@ pub struct Overrides {
 }
 
 /// Scene key path and command-line option of every override field.
-const OPTIONS: [(&str, &str); 31] = [
+const OPTIONS: [(&str, &str); 32] = [
     ("system.n", "--n"),
     ("system.seed", "--seed"),
     ("system.aspect", "--aspect"),
@@ -98,6 +100,7 @@ const OPTIONS: [(&str, &str); 31] = [
     ("numerics.skin", "--skin"),
     ("numerics.tolerance", "--tolerance"),
     ("numerics.dt_max_over_tm", "--dt-max-over-tm"),
+    ("numerics.order", "--order"),
     ("protocol.tau", "--tau"),
     ("protocol.beta", "--beta"),
     ("protocol.t_max", "--t-max"),
@@ -140,6 +143,7 @@ impl Overrides {
             self.skin.is_some(),
             self.tolerance.is_some(),
             self.dt_max_over_tm.is_some(),
+            self.order.is_some(),
             self.tau.is_some(),
             self.beta.is_some(),
             self.t_max.is_some(),
@@ -195,6 +199,9 @@ impl Overrides {
         }
         if self.dt_max_over_tm.is_some() {
             s.numerics.dt_max_over_tm = self.dt_max_over_tm;
+        }
+        if self.order.is_some() {
+            s.numerics.order = self.order;
         }
         set(&mut s.protocol.tau, self.tau);
         set(&mut s.protocol.beta, self.beta);

@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 use softdyn_scene::{
-    CellRecord, PairRecord, ParticleRecord, ParticleScheme, Preset, ProgressRecord, Scene,
-    Snapshot, StateError, StateKind, StepControlRecord, TrackedPairRecord, write_atomic_bytes,
+    CellRecord, MultistepRecord, PairRecord, ParticleRecord, ParticleScheme, Preset,
+    ProgressRecord, Scene, Snapshot, StateError, StateKind, StepControlRecord, TrackedPairRecord,
+    write_atomic_bytes,
 };
 
 /// splitmix64: a tiny deterministic generator for test data.
@@ -117,6 +118,7 @@ fn random_snapshot(seed: u64) -> Snapshot {
                 theta: rng.vec3(),
                 branch,
                 gap_rate: if j % 2 == 0 { rng.vec3()[1] } else { 0.0 },
+                gap_secant: (j % 3 == 0).then(|| rng.vec3()[2]),
             });
         }
     }
@@ -143,6 +145,11 @@ fn random_snapshot(seed: u64) -> Snapshot {
             rejected: rng.next(),
             failed: rng.next(),
         }),
+    });
+    s.multistep = Some(MultistepRecord {
+        dt: rng.vec3()[0].abs() + 1e-300,
+        secant: (0..n).map(|_| rng.vec3()).collect(),
+        cell_secant: [rng.vec3()[0], rng.vec3()[1]],
     });
     s.validate().unwrap();
     s

@@ -136,6 +136,10 @@ pub struct NumericsFlags {
     /// default 1e4).
     #[arg(long, value_name = "T_M", allow_hyphen_values = true)]
     pub dt_max_over_tm: Option<f64>,
+    /// Order of the massless (overdamped) step: 1, backward Euler (the default), or 2, BDF2
+    /// (`numerics.order`; the normal mode alone).
+    #[arg(long, value_name = "1|2")]
+    pub order: Option<u32>,
 }
 
 impl NumericsFlags {
@@ -147,6 +151,7 @@ impl NumericsFlags {
         o.skin = self.skin;
         o.tolerance = self.tolerance;
         o.dt_max_over_tm = self.dt_max_over_tm;
+        o.order = self.order;
     }
 }
 

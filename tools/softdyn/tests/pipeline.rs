@@ -1203,3 +1203,112 @@ fn adaptive_step_records_its_steps_and_resumes_byte_identical() {
     assert_eq!(record["scene"]["material"]["ti"].as_f64(), Some(0.0));
     assert!(record["step_control"]["accepted"].as_u64().unwrap() > 0);
 }
+
+/// The second-order massless step (`--order 2`, the normal mode alone): its checkpoint carries
+/// the secants (`multistep`, `pairs[k].gap_secant`), a run stopped halfway and resumed gives
+/// the bytes of the uninterrupted one, it takes fewer steps than the first order at the same
+/// tolerance; an order it does not have, or the tangential modes, are refused naming the key.
+#[test]
+fn second_order_step_resumes_byte_identical_and_refuses_what_it_cannot_do() {
+    let dir = workdir("order2");
+    ok_stdout(
+        &dir,
+        &[
+            "prepare",
+            "--n",
+            "80",
+            "--h0",
+            "0.1",
+            "--ti",
+            "0",
+            "--sliding",
+            "false",
+            "--rotation",
+            "false",
+            "--preset",
+            "overdamped",
+            "--out",
+            "normal.json",
+        ],
+    );
+    fn shear<'a>(packing: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+        let mut args = vec![
+            "shear",
+            "--packing",
+            packing,
+            "--tau",
+            "0.5",
+            "--beta",
+            "0.2",
+            "--t-max",
+            "3",
+            "--preset",
+            "adaptive",
+            "--sample-every",
+            "0.01",
+            "--checkpoint-every",
+            "0.5",
+            "--out",
+            out,
+        ];
+        args.extend(extra);
+        args
+    }
+    ok_stdout(&dir, &shear("normal.json", "first/", &[]));
+    ok_stdout(&dir, &shear("normal.json", "whole/", &["--order", "2"]));
+    let steps = |run: &str| read_json(&dir.join(run).join("run.json"))["steps"].as_u64();
+    let (first, second) = (steps("first").unwrap(), steps("whole").unwrap());
+    assert!(second < first, "{second} steps against {first}");
+    let text = ok_stdout(
+        &dir,
+        &shear(
+            "normal.json",
+            "once/",
+            &["--order", "2", "--max-steps", &(second / 2).to_string()],
+        ),
+    );
+    assert!(text.contains("stopped: step-limit"), "{text}");
+    let checkpoint = read_json(&dir.join("once/checkpoint.json"));
+    assert_eq!(
+        checkpoint["multistep"]["secant"].as_array().map(Vec::len),
+        Some(80),
+        "the checkpoint carries the secants"
+    );
+    assert!(
+        checkpoint["pairs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["gap_secant"].is_f64())
+    );
+    ok_stdout(&dir, &["shear", "--resume", "once/"]);
+    assert_same_run(&dir.join("whole"), &dir.join("once"));
+    // What it cannot do, refused before any work.
+    let err = fails(&dir, &shear("normal.json", "no/", &["--order", "3"]));
+    assert!(
+        err.contains("numerics.order") && err.contains("1 ("),
+        "{err}"
+    );
+    ok_stdout(
+        &dir,
+        &[
+            "prepare",
+            "--n",
+            "80",
+            "--h0",
+            "0.1",
+            "--ti",
+            "0",
+            "--preset",
+            "overdamped",
+            "--out",
+            "all.json",
+        ],
+    );
+    let err = fails(&dir, &shear("all.json", "no/", &["--order", "2"]));
+    assert!(
+        err.contains("numerics.order") && err.contains("normal mode alone"),
+        "{err}"
+    );
+    assert!(!dir.join("no").exists());
+}

@@ -164,10 +164,15 @@ impl<M: ContactModel> System<M> {
                     state.dt = (dt * FAILURE_SHRINK).max(control.dt_min);
                 }
                 Ok(()) => {
-                    let error = self.local_error(dt) / control.tolerance;
+                    // The second-order step's error falls like dt^3, the first's like dt^2.
+                    let (error, second) = match self.multistep_error(dt) {
+                        Some(e) => (e / control.tolerance, true),
+                        None => (self.local_error(dt) / control.tolerance, false),
+                    };
                     let growth = if after_rejection { 1.0 } else { GROWTH_LIMIT };
                     let factor = if error > 0.0 {
-                        (SAFETY / error.sqrt()).clamp(SHRINK_LIMIT, growth)
+                        let scale = if second { error.cbrt() } else { error.sqrt() };
+                        (SAFETY / scale).clamp(SHRINK_LIMIT, growth)
                     } else {
                         growth
                     };
@@ -177,6 +182,7 @@ impl<M: ContactModel> System<M> {
                         state.last_dt = dt;
                         state.last_error = error;
                         state.dt = next;
+                        self.accept_multistep();
                         break Ok(());
                     }
                     self.undo_step();
@@ -221,24 +227,40 @@ impl<M: ContactModel> System<M> {
     }
 
     /// The root mean square over the pairs interacting before and after the step of
-    /// `|dh/dt(n+1) - dh/dt(n)| / h(n+1)` (`1/t_St`). The states before the step are in the
-    /// second buffer of the pair states, or, where the step rebuilt the neighbour list, in the
-    /// backup with the old list (both lists sorted by pair: matched by a merge), so that the
-    /// estimate does not depend on when the list was built.
+    /// `|dh/dt(n+1) - dh/dt(n)| / h(n+1)` (`1/t_St`).
     fn gap_rate_change(&self) -> f64 {
         let (mut sum, mut count) = (0.0f64, 0usize);
+        self.for_each_pair_before_and_after(|new, old| {
+            let (new, old) = (&new.state, &old.state);
+            let change = (new.gap_rate() - old.gap_rate()) / new.gap();
+            sum += change * change;
+            count += 1;
+        });
+        if count == 0 {
+            0.0
+        } else {
+            (sum / count as f64).sqrt()
+        }
+    }
+
+    /// Calls `visit(after, before)` for every pair interacting before and after the step just
+    /// taken. The states before the step are in the second buffer of the pair states, or,
+    /// where the step rebuilt the neighbour list, in the backup with the old list (both lists
+    /// sorted by pair: matched by a merge), so that what is visited does not depend on when
+    /// the list was built.
+    pub(super) fn for_each_pair_before_and_after(
+        &self,
+        mut visit: impl FnMut(&Tracked<M::State>, &Tracked<M::State>),
+    ) {
         let mut add = |new: &Option<Tracked<M::State>>, old: &Option<Tracked<M::State>>| {
             if let (Some(new), Some(old)) = (new, old) {
-                let (new, old) = (&new.state, &old.state);
-                let change = (new.gap_rate() - old.gap_rate()) / new.gap();
-                sum += change * change;
-                count += 1;
+                visit(new, old);
             }
         };
         match (&self.backup, self.list_stashed) {
             (Some(b), true) => {
                 let Some(old_list) = &b.list else {
-                    return 0.0;
+                    return;
                 };
                 let (new_ids, old_ids) = (self.list.pairs(), old_list.pairs());
                 let (mut i, mut j) = (0, 0);
@@ -259,12 +281,7 @@ impl<M: ContactModel> System<M> {
                     add(new, old);
                 }
             }
-            _ => return 0.0,
-        }
-        if count == 0 {
-            0.0
-        } else {
-            (sum / count as f64).sqrt()
+            _ => {}
         }
     }
 

@@ -87,6 +87,7 @@ impl<M: ContactModel> System<M> {
             lin: Vec::new(),
             od: OverdampedWork::default(),
             adaptive: None,
+            multistep: Multistep::default(),
             backup_time: 0.0,
             backup_step: 0,
         };
@@ -140,6 +141,26 @@ impl<M: ContactModel> System<M> {
                 )));
             }
             self.scaled.kick = k;
+        }
+        // The second-order step's history: kept only where the particles match (else the
+        // next step is backward Euler), the gap secants matched to the listed pairs.
+        self.multistep.history = c.multistep.filter(|h| h.secant.len() == n);
+        if !c.gap_secants.is_empty() {
+            let mut secants = c.gap_secants;
+            secants.sort_by_key(|(id, _)| *id);
+            let ids = self.list.pairs();
+            let mut k = 0;
+            for (id, secant) in &secants {
+                while k < ids.len() && ids[k] < *id {
+                    k += 1;
+                }
+                if k < ids.len()
+                    && ids[k] == *id
+                    && let Some(t) = &mut self.states[k]
+                {
+                    t.gap_secant = Some(*secant);
+                }
+            }
         }
         Ok(())
     }
@@ -245,6 +266,7 @@ fn matched_states<S: Copy>(
                 delta_sq: 0.0,
                 k_r: 0.0,
                 theta_sq: 0.0,
+                gap_secant: None,
             });
         }
     }

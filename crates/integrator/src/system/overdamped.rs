@@ -317,6 +317,7 @@ impl<M: ContactModel> System<M> {
         let n = self.particles.len();
         let rotation = self.model.modes().rotation;
         let driven = [self.drive.shear.is_some(), self.drive.pressure.is_some()];
+        self.multistep.coefficients = self.multistep_coefficients(dt);
         self.start_balance(od);
         let mut have_prev = false;
         let mut stats = BalanceStats {
@@ -424,6 +425,7 @@ impl<M: ContactModel> System<M> {
         self.check_velocities()?;
         self.refresh_observables();
         self.refresh_rates();
+        self.record_multistep(dt);
         Ok(())
     }
 
@@ -448,8 +450,36 @@ impl<M: ContactModel> System<M> {
         } else {
             self.cell.h_dot() / self.cell.h()
         };
-        self.set_cell_rates(gamma_dot, eps)?;
-        self.drift(dt, |s, i| s.particles.velocity[i] * dt)?;
+        match self.multistep.coefficients {
+            None => {
+                self.set_cell_rates(gamma_dot, eps)?;
+                self.drift(dt, |s, i| s.particles.velocity[i] * dt)?;
+            }
+            Some((a, b)) => {
+                // BDF2 (`system/multistep.rs`): every coordinate moves by
+                // `dt (a s_n + b v_{n+1})`; the cell's rates are the unknowns again after.
+                let cell_secant = match &self.multistep.history {
+                    Some(h) => h.cell_secant,
+                    None => unreachable!("BDF2 coefficients come with a history"),
+                };
+                let h_dot = eps * self.cell.h();
+                self.set_cell_rates(
+                    a * cell_secant[0] + b * gamma_dot,
+                    a * cell_secant[1] + b * eps,
+                )?;
+                self.drift(dt, |s, i| {
+                    let secant = s
+                        .multistep
+                        .history
+                        .as_ref()
+                        .map_or(Vector3::zeros(), |h| h.secant[i]);
+                    (secant * a + s.particles.velocity[i] * b) * dt
+                })?;
+                self.cell
+                    .set_rates(gamma_dot, h_dot)
+                    .map_err(|e| self.fail(None, StepErrorKind::Cell(e)))?;
+            }
+        }
         self.update_list()?;
         self.time = t0 + dt;
         self.evaluate_pairs(Some(dt))

@@ -3,6 +3,7 @@
 //! thread count).
 
 use super::*;
+use softdyn_contact::PairState;
 
 /// What one pair contributed in a step.
 #[derive(Clone, Copy, Debug)]
@@ -28,6 +29,9 @@ pub(super) struct Tracked<S> {
     pub(super) delta_sq: f64,
     pub(super) k_r: f64,
     pub(super) theta_sq: f64,
+    /// The gap's secant rate over the last step, `(h_{n+1} - h_n) / dt` (`d / t_St`), kept
+    /// by the second-order overdamped step (`None`: not kept, or the pair's first step).
+    pub(super) gap_secant: Option<f64>,
 }
 
 impl<S> Tracked<S> {
@@ -38,6 +42,7 @@ impl<S> Tracked<S> {
             delta_sq: r.delta.norm_squared(),
             k_r: r.k_r,
             theta_sq: r.theta.norm_squared(),
+            gap_secant: None,
         }
     }
 
@@ -112,6 +117,11 @@ struct PairPass<'a> {
     /// The positions and cell at the step's start, which decide who is within the cut-off
     /// (the overdamped scheme's iterates); `None`: the current ones decide.
     start: Option<(&'a [Vector3<f64>], &'a Cell)>,
+    /// The second-order overdamped step: whether the gaps' secants are kept, and the BDF2
+    /// coefficients `(a, b)` of this step (`None`: backward Euler); a pair with a secant
+    /// `s_n` updates its gap over `b dt` from `h_n + a dt s_n` (`system/multistep.rs`).
+    keep_secants: bool,
+    coefficients: Option<(f64, f64)>,
 }
 
 impl<M: ContactModel> System<M> {
@@ -156,6 +166,8 @@ impl<M: ContactModel> System<M> {
                 (true, Some(_)) => this.backup.as_deref().map(|b| (&b.position[..], &b.cell)),
                 _ => None,
             },
+            keep_secants: dt.is_some() && this.multistep.order == super::OverdampedOrder::Second,
+            coefficients: dt.and(this.multistep.coefficients),
         };
         this.list
             .pairs()
@@ -229,10 +241,23 @@ impl<M: ContactModel> System<M> {
                 None => Slot::Inactive,
             };
         }
+        // The pair's own step: backward Euler over `dt`, or BDF2 over `b dt` from
+        // `h_n + a dt s_n` where the pair has a secant (and that start is a gap).
+        let mut pair_dt = pass.dt;
         let result = match (state, pass.dt) {
             (Some(t), Some(dt)) => {
                 let mut s = t.state;
-                model.advance(&mut s, &kin, dt, pass.scheme).map(|r| (r, s))
+                if let (Some((a, b)), Some(secant)) = (pass.coefficients, t.gap_secant) {
+                    let start = s.gap() + a * dt * secant;
+                    if start > 0.0 && start.is_finite() {
+                        s = s.with_gap(start);
+                        pair_dt = Some(b * dt);
+                    }
+                }
+                let step = pair_dt.unwrap_or(dt);
+                model
+                    .advance(&mut s, &kin, step, pass.scheme)
+                    .map(|r| (r, s))
             }
             (Some(t), None) => model.evaluate(&t.state, &kin).map(|r| (r, t.state)),
             (None, _) => model
@@ -244,7 +269,10 @@ impl<M: ContactModel> System<M> {
             Err(e) => return Slot::Failed(e),
         };
         let stored = r.elastic_energy + r.steric_energy;
-        let next = Tracked::new(s, &r);
+        let mut next = Tracked::new(s, &r);
+        if let (true, Some(t), Some(dt)) = (pass.keep_secants, state, pass.dt) {
+            next.gap_secant = Some((s.gap() - t.state.gap()) / dt);
+        }
         let (stiffness_work, entered) = match (state, pass.dt) {
             (Some(t), Some(_)) => (t.stiffness_work(&next), 0.0),
             (Some(_), None) => (0.0, 0.0),
@@ -257,11 +285,15 @@ impl<M: ContactModel> System<M> {
         // does not depend on the unknowns, and it adds nothing to the Newton matrix (its
         // stiffness there stalled Newton to linear convergence wherever pairs entered, as in
         // a compaction).
-        if let (true, Some(dt), Some(_)) = (pass.overdamped, pass.dt, state) {
-            *lin_k = PairLin {
-                law: model.linearise(&r, dt, pass.scheme),
-                ly: l.y,
-            };
+        if let (true, Some(dt), Some(_)) = (pass.overdamped, pair_dt, state) {
+            let mut law = model.linearise(&r, dt, pass.scheme);
+            // A pair updated by backward Euler within a BDF2 step (no secant yet): its gap
+            // relaxes over `dt`, but its ends move by `b dt` per unit of velocity.
+            if let (Some((_, b)), true) = (pass.coefficients, Some(dt) == pass.dt) {
+                law.cn *= b;
+                law.cgeo *= b;
+            }
+            *lin_k = PairLin { law, ly: l.y };
         }
         *next_state = Some(next);
         Slot::Active(PairOut {

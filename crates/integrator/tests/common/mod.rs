@@ -261,3 +261,13 @@ pub fn pulled_pair(cfg: &TwoBodyConfig, dt: f64) -> System<NormalModel> {
     .unwrap();
     s
 }
+
+/// `f` run on a pool of `threads` threads (the bits of a result must not depend on them).
+#[allow(dead_code)]
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}

@@ -40,6 +40,11 @@ pub struct Numerics {
     /// [`ADAPTIVE_DT_MAX_OVER_TM`] (a step of about a `t_St`). Only with `tolerance`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt_max_over_tm: Option<f64>,
+    /// Order of the massless (overdamped) step in time: `1`, backward Euler (the default,
+    /// absent), or `2`, the two-step backward differentiation formula with a variable step
+    /// (`docs/model.md`, "The second-order massless step"; the normal mode alone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order: Option<u32>,
 }
 
 /// The largest adaptive step over the Maxwell time when `numerics.dt_max_over_tm` is not given:
@@ -60,6 +65,7 @@ impl Default for Numerics {
             skin: FAST.skin,
             tolerance: FAST.tolerance,
             dt_max_over_tm: None,
+            order: None,
         }
     }
 }

@@ -164,7 +164,43 @@ impl Scene {
             Closed(1.0),
             "Verlet-list skin in d",
         )?;
-        self.validate_step_control()
+        self.validate_step_control()?;
+        self.validate_order()
+    }
+
+    /// `numerics.order`: 1 or 2; the second needs overdamped particles, the implicit contact
+    /// update and the normal mode alone.
+    fn validate_order(&self) -> Result<(), ValidationError> {
+        let n = &self.numerics;
+        match n.order {
+            None | Some(1) => Ok(()),
+            Some(2) => {
+                let why = if n.particle_scheme != ParticleScheme::Overdamped {
+                    format!(
+                        "needs numerics.particle_scheme = \"overdamped\" (massless particles, \
+                         material.ti = 0: --ti 0 --preset adaptive), got \"{}\"",
+                        n.particle_scheme.name()
+                    )
+                } else if n.contact_scheme != ContactScheme::Implicit {
+                    "needs numerics.contact_scheme = \"implicit\"".to_string()
+                } else if self.modes.sliding || self.modes.rotation {
+                    "models the normal mode alone (modes.sliding = false, modes.rotation = \
+                     false: --sliding false --rotation false); the tangential deflections' \
+                     relaxation is first order in the step"
+                        .to_string()
+                } else {
+                    return Ok(());
+                };
+                Err(ValidationError::new(
+                    "numerics.order",
+                    format!("= 2 (the second-order massless step) {why}"),
+                ))
+            }
+            Some(k) => Err(ValidationError::new(
+                "numerics.order",
+                format!("must be 1 (backward Euler) or 2 (BDF2), got {k}"),
+            )),
+        }
     }
 
     /// The adaptive step's keys: a positive tolerance, overdamped particles, a largest step not

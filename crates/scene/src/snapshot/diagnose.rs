@@ -5,8 +5,8 @@ use serde::de::DeserializeOwned;
 use serde_json::Value;
 
 use super::{
-    CellRecord, PairRecord, ParticleRecord, ProgressRecord, STATE_FORMAT, STATE_FORMAT_VERSION,
-    StateKind,
+    CellRecord, MultistepRecord, PairRecord, ParticleRecord, ProgressRecord, STATE_FORMAT,
+    STATE_FORMAT_VERSION, StateKind,
 };
 use crate::error::StateError;
 use crate::scene::{Modes, Numerics, Prepare, Protocol, Scene, System};
@@ -223,7 +223,7 @@ fn locate(v: &Value) -> Option<(String, String)> {
         ("radius", probe::<f64>),
         ("higher_derivatives", probe::<Vec<[f64; 3]>>),
     ];
-    let pair_fields: [(&str, Probe); 7] = [
+    let pair_fields: [(&str, Probe); 8] = [
         ("i", probe::<usize>),
         ("j", probe::<usize>),
         ("gap", probe::<f64>),
@@ -231,6 +231,7 @@ fn locate(v: &Value) -> Option<(String, String)> {
         ("theta", f3),
         ("branch", f3),
         ("gap_rate", probe::<f64>),
+        ("gap_secant", probe::<Option<f64>>),
     ];
     let cell_fields: [(&str, Probe); 8] = [
         ("lx", probe::<f64>),
@@ -248,6 +249,11 @@ fn locate(v: &Value) -> Option<(String, String)> {
         ("series_bytes", probe::<u64>),
         ("next_checkpoint_time", probe::<f64>),
         ("extra", probe::<Vec<f64>>),
+    ];
+    let multistep_fields: [(&str, Probe); 3] = [
+        ("dt", probe::<f64>),
+        ("secant", probe::<Vec<[f64; 3]>>),
+        ("cell_secant", probe::<[f64; 2]>),
     ];
     let scalars: [(&str, Probe); 6] = [
         ("softdyn_version", probe::<String>),
@@ -289,6 +295,12 @@ fn locate(v: &Value) -> Option<(String, String)> {
         && let Some((f, m)) = locate_record(p, &progress_fields, probe::<ProgressRecord>)
     {
         return Some((format!("progress{f}"), m));
+    }
+    if let Some(m) = obj.get("multistep")
+        && !m.is_null()
+        && let Some((f, msg)) = locate_record(m, &multistep_fields, probe::<MultistepRecord>)
+    {
+        return Some((format!("multistep{f}"), msg));
     }
     None
 }

@@ -74,6 +74,26 @@ pub struct Snapshot {
     pub pairs: Vec<PairRecord>,
     /// Where a shear run stands, for resuming; `None` for packings and final states.
     pub progress: Option<ProgressRecord>,
+    /// What the second-order massless step (`numerics.order = 2`) needs of the last step;
+    /// absent otherwise (and before its first step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multistep: Option<MultistepRecord>,
+}
+
+/// The second-order massless step's history (twin of `softdyn_integrator::MultistepHistory`,
+/// the file's form): the last accepted step and the secant rates over it, so that a resumed
+/// run takes the very steps of an uninterrupted one (the pairs' own secants are in
+/// [`PairRecord::gap_secant`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultistepRecord {
+    /// The last accepted step, in `t_St`.
+    pub dt: f64,
+    /// Per particle (in the order of `particles`), the secant rate of its peculiar position
+    /// over the last step, in `d / t_St`.
+    pub secant: Vec<[f64; 3]>,
+    /// The secant rates of the cell's strain and of `ln H` over the last step, in `1 / t_St`.
+    pub cell_secant: [f64; 2],
 }
 
 /// The Lees-Edwards periodic cell `lx x height x lz` (`docs/model.md`, "The cell").
@@ -141,6 +161,10 @@ pub struct PairRecord {
     /// solve from `h_prev`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub gap_rate: f64,
+    /// The gap's secant rate over the last step of the second-order massless step,
+    /// `(h_{n+1} - h_n) / dt` in `d / t_St`; absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap_secant: Option<f64>,
 }
 
 /// Whether a stored number is exactly zero (not written: the default).
@@ -221,6 +245,7 @@ impl Snapshot {
             particles: Vec::new(),
             pairs: Vec::new(),
             progress: None,
+            multistep: None,
         }
     }
 }

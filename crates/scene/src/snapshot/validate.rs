@@ -82,6 +82,30 @@ impl Snapshot {
                 }
             }
         }
+        if let Some(m) = &self.multistep {
+            if !(m.dt.is_finite() && m.dt > 0.0) {
+                return Err(ValidationError::new(
+                    "multistep.dt",
+                    format!("must be finite and positive, got {}", num(m.dt)),
+                ));
+            }
+            if m.secant.len() != self.particles.len() {
+                return Err(ValidationError::new(
+                    "multistep.secant",
+                    format!(
+                        "holds {} rates for {} particles",
+                        m.secant.len(),
+                        self.particles.len()
+                    ),
+                ));
+            }
+            for (k, s) in m.secant.iter().enumerate() {
+                finite3(&format!("multistep.secant[{k}]"), *s)?;
+            }
+            for (k, &v) in m.cell_secant.iter().enumerate() {
+                finite(&format!("multistep.cell_secant[{k}]"), v)?;
+            }
+        }
         Ok(())
     }
 
@@ -203,6 +227,9 @@ impl Snapshot {
                     at("gap_rate"),
                     format!("must be finite, got {}", num(p.gap_rate)),
                 ));
+            }
+            if let Some(s) = p.gap_secant {
+                finite(&at("gap_secant"), s)?;
             }
             finite3(&at("delta_t"), p.delta_t)?;
             finite3(&at("theta"), p.theta)?;
