@@ -29,8 +29,8 @@ pub use error::{StepError, StepErrorKind};
 pub use external::ExternalForces;
 pub use particles::Particles;
 pub use system::{
-    BalanceStats, Continuation, EnergyLedger, GearHistory, KickInertia, MultistepHistory, Numerics,
-    OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE,
-    Observables, OverdampedOrder, ParticleScheme, StepControl, StepControlState, StoredPair,
-    System,
+    BALANCE_PER_TOLERANCE, BalanceStats, Continuation, EnergyLedger, GearHistory, KickInertia,
+    MultistepHistory, Numerics, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE,
+    OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE, Observables, OverdampedOrder, ParticleScheme,
+    StepControl, StepControlState, StoredPair, System,
 };

@@ -27,8 +27,8 @@ use backup::Backup;
 use multistep::Multistep;
 pub use multistep::{MultistepHistory, OverdampedOrder};
 pub use overdamped::{
-    BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE, OVERDAMPED_MAX_ITERATIONS,
-    OVERDAMPED_TOLERANCE,
+    BALANCE_PER_TOLERANCE, BalanceStats, OVERDAMPED_DRAG, OVERDAMPED_LOOSE_TOLERANCE,
+    OVERDAMPED_MAX_ITERATIONS, OVERDAMPED_TOLERANCE,
 };
 use overdamped::{OverdampedWork, PairLin};
 use pairs::{Incidence, Slot, Tracked};

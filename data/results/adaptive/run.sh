@@ -33,6 +33,7 @@ for tol in 1e-3 1e-4; do T v2-r5-ad$tol $B shear --packing $P --massless $R5 $A 
 # 22 Dec 2026, the second-order step (BDF2, --order 2; docs/accuracy.md, "The second-order
 # massless step"), with the reference at a fixed 30 t_M in BDF2; v3-c-fast, v3-be-* are fast
 # and the first order rerun beside them (the same bits as c-fast, v2-ad1e-4, v2-r5-ad1e-3).
+# The adaptive v3 runs meet the balance to max(1e-6, 0.1 tol) (BALANCE_PER_TOLERANCE).
 T v3-od30 $B shear --packing $P --massless $C --preset custom --particle-scheme overdamped --contact-scheme implicit --dt-over-tm 30 --order 2
 for tol in 1e-3 3e-4 1e-4 3e-5 1e-5; do T v3-ad$tol $B shear --packing $P --massless $C $A --tolerance $tol --order 2; done
 for tol in 1e-3 1e-4; do T v3-r5-ad$tol $B shear --packing $P --massless $R5 $A --tolerance $tol --dt-max-over-tm 1e5 --order 2; done

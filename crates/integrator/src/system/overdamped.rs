@@ -54,6 +54,12 @@ pub const OVERDAMPED_TOLERANCE: f64 = 1e-6;
 /// across that jump cannot be met more closely than the jump.
 pub const OVERDAMPED_LOOSE_TOLERANCE: f64 = 1e-3;
 
+/// The second-order adaptive step's balance tolerance per unit of its step tolerance
+/// (`P d^2` per `d`): a residual `R` moves a particle by about `R / k` over the step (`k`,
+/// the pairs' stiffness, `~ 10-100 P d` per `d`), far below the step's own error `tol` at
+/// `R = 0.1 tol`.
+pub const BALANCE_PER_TOLERANCE: f64 = 0.1;
+
 /// Most Newton iterations of one overdamped step.
 pub const OVERDAMPED_MAX_ITERATIONS: usize = 30;
 
@@ -267,6 +273,18 @@ impl<M: ContactModel> System<M> {
         self.od.stats
     }
 
+    /// The residual at which the force balance of a step is met (`P d^2`):
+    /// [`OVERDAMPED_TOLERANCE`], or with the second-order adaptive step
+    /// `max(OVERDAMPED_TOLERANCE, BALANCE_PER_TOLERANCE tol)`.
+    pub(super) fn balance_tolerance(&self) -> f64 {
+        match (&self.adaptive, self.multistep.order) {
+            (Some(a), super::OverdampedOrder::Second) => {
+                OVERDAMPED_TOLERANCE.max(BALANCE_PER_TOLERANCE * a.control.tolerance)
+            }
+            _ => OVERDAMPED_TOLERANCE,
+        }
+    }
+
     /// The overdamped step: Newton on the force balance at `t + dt` (module docs).
     pub(super) fn step_overdamped(&mut self) -> Result<(), StepError> {
         let started = Instant::now();
@@ -377,7 +395,7 @@ impl<M: ContactModel> System<M> {
                 }
                 let norm = od.r.balance_norm(volume);
                 stats.residual = norm;
-                if norm <= OVERDAMPED_TOLERANCE {
+                if norm <= self.balance_tolerance() {
                     return Ok(());
                 }
                 if iter == OVERDAMPED_MAX_ITERATIONS && norm <= OVERDAMPED_LOOSE_TOLERANCE {
@@ -389,7 +407,7 @@ impl<M: ContactModel> System<M> {
                         None,
                         StepErrorKind::Balance {
                             residual: norm,
-                            tolerance: OVERDAMPED_TOLERANCE,
+                            tolerance: self.balance_tolerance(),
                             iterations: iter,
                         },
                     ));
@@ -649,7 +667,7 @@ impl<M: ContactModel> System<M> {
         // at least `CG_RELATIVE`.
         let target = (NEWTON_QUADRATIC * b * b)
             .min(CG_RELATIVE * b)
-            .max(CG_FLOOR * OVERDAMPED_TOLERANCE);
+            .max(CG_FLOOR * self.balance_tolerance());
         Self::od_precondition(od);
         od.p.clone_from(&od.z);
         let mut rz = od.r.dot(&od.z);
