@@ -168,21 +168,17 @@ impl Simulation {
                 },
             })
             .collect();
-        // The gap secants of the second-order step, sorted by pair as the pairs are.
-        let mut secants = c.gap_secants.iter().peekable();
+        // The gap secants of the second-order step, sorted by pair.
+        let secant_of = |id: &PairId| {
+            let k = c.gap_secants.binary_search_by_key(id, |(p, _)| *p).ok()?;
+            Some(c.gap_secants[k].1)
+        };
         snap.pairs = self
             .pairs()
             .iter()
             .map(|pair| {
                 let (i, j) = pair.id.indices();
                 let s = &pair.state;
-                while secants.peek().is_some_and(|(id, _)| *id < pair.id) {
-                    secants.next();
-                }
-                let gap_secant = secants
-                    .peek()
-                    .filter(|(id, _)| *id == pair.id)
-                    .map(|(_, s)| *s);
                 PairRecord {
                     i,
                     j,
@@ -191,7 +187,7 @@ impl Simulation {
                     theta: a3(&s.theta),
                     branch: a3(&s.branch),
                     gap_rate: s.gap_rate,
-                    gap_secant,
+                    gap_secant: secant_of(&pair.id),
                 }
             })
             .collect();

@@ -54,28 +54,17 @@ fn the_second_order_step_converges_like_dt_squared() {
         errors(OverdampedOrder::Second),
     );
     eprintln!("reference {reference:?}\nfirst {first:?}\nsecond {second:?}");
-    for w in first.windows(2) {
-        let ratio = (w[0].0 / w[1].0, w[0].1 / w[1].1);
-        assert!(
-            ratio.0 > 1.6 && ratio.0 < 2.6,
-            "first order, strain: {ratio:?}"
-        );
-        assert!(
-            ratio.1 > 1.6 && ratio.1 < 2.6,
-            "first order, gaps: {ratio:?}"
-        );
-    }
-    for w in second.windows(2) {
-        let ratio = (w[0].0 / w[1].0, w[0].1 / w[1].1);
-        assert!(
-            ratio.0 > 3.0 && ratio.0 < 5.5,
-            "second order, strain: {ratio:?}"
-        );
-        assert!(
-            ratio.1 > 3.0 && ratio.1 < 5.5,
-            "second order, gaps: {ratio:?}"
-        );
-    }
+    // Each halving of the step divides the strain's and the gaps' errors by a ratio in
+    // `(lo, hi)`.
+    let falls_by = |errors: &[(f64, f64)], lo: f64, hi: f64, order: &str| {
+        for w in errors.windows(2) {
+            let ratio = (w[0].0 / w[1].0, w[0].1 / w[1].1);
+            assert!(ratio.0 > lo && ratio.0 < hi, "{order}, strain: {ratio:?}");
+            assert!(ratio.1 > lo && ratio.1 < hi, "{order}, gaps: {ratio:?}");
+        }
+    };
+    falls_by(&first, 1.6, 2.6, "first order");
+    falls_by(&second, 3.0, 5.5, "second order");
     assert!(second[2].0 * 10.0 < first[2].0, "{second:?} vs {first:?}");
 }
 

@@ -229,12 +229,24 @@ impl<M: ContactModel> System<M> {
     /// The root mean square over the pairs interacting before and after the step of
     /// `|dh/dt(n+1) - dh/dt(n)| / h(n+1)` (`1/t_St`).
     fn gap_rate_change(&self) -> f64 {
+        self.rms_over_pairs(|new, old| {
+            let (new, old) = (&new.state, &old.state);
+            Some((new.gap_rate() - old.gap_rate()) / new.gap())
+        })
+    }
+
+    /// The root mean square of `value(after, before)` over the pairs interacting before and
+    /// after the step just taken where it is `Some` (0 over none).
+    pub(super) fn rms_over_pairs(
+        &self,
+        value: impl Fn(&Tracked<M::State>, &Tracked<M::State>) -> Option<f64>,
+    ) -> f64 {
         let (mut sum, mut count) = (0.0f64, 0usize);
         self.for_each_pair_before_and_after(|new, old| {
-            let (new, old) = (&new.state, &old.state);
-            let change = (new.gap_rate() - old.gap_rate()) / new.gap();
-            sum += change * change;
-            count += 1;
+            if let Some(x) = value(new, old) {
+                sum += x * x;
+                count += 1;
+            }
         });
         if count == 0 {
             0.0

@@ -145,21 +145,11 @@ impl<M: ContactModel> System<M> {
         // The second-order step's history: kept only where the particles match (else the
         // next step is backward Euler), the gap secants matched to the listed pairs.
         self.multistep.history = c.multistep.filter(|h| h.secant.len() == n);
-        if !c.gap_secants.is_empty() {
-            let mut secants = c.gap_secants;
-            secants.sort_by_key(|(id, _)| *id);
-            let ids = self.list.pairs();
-            let mut k = 0;
-            for (id, secant) in &secants {
-                while k < ids.len() && ids[k] < *id {
-                    k += 1;
-                }
-                if k < ids.len()
-                    && ids[k] == *id
-                    && let Some(t) = &mut self.states[k]
-                {
-                    t.gap_secant = Some(*secant);
-                }
+        for (id, secant) in &c.gap_secants {
+            if let Ok(k) = self.list.pairs().binary_search(id)
+                && let Some(t) = &mut self.states[k]
+            {
+                t.gap_secant = Some(*secant);
             }
         }
         Ok(())

@@ -180,37 +180,31 @@ impl<M: ContactModel> System<M> {
             return None;
         };
         let omega = dt / h.dt;
-        let c = bdf2_error_constant(omega);
-        let defect = |s_new: f64, v_old: f64, s_old: f64| s_new - v_old - omega * (v_old - s_old);
         let mut sum = 0.0;
         for ((s_new, v_old), s_old) in p.secant.iter().zip(&b.velocity).zip(&h.secant) {
-            sum += (s_new - v_old - (v_old - s_old) * omega).norm_squared();
+            sum += bdf2_defect(*s_new, *v_old, *s_old, omega).norm_squared();
         }
         let particles = (sum / (3 * p.secant.len()).max(1) as f64).sqrt();
         let rates_old = [b.cell.gamma_dot(), b.cell.h_dot() / b.cell.h()];
         let cell = (0..2)
-            .map(|k| defect(p.cell_secant[k], rates_old[k], h.cell_secant[k]).abs())
+            .map(|k| bdf2_defect(p.cell_secant[k], rates_old[k], h.cell_secant[k], omega).abs())
             .fold(0.0f64, f64::max);
-        let gaps = self.gap_defect(omega);
-        Some(c * dt * particles.max(cell).max(gaps))
-    }
-
-    /// The root mean square of `|s_{n+1} - v_n - omega (v_n - s_n)| / h_{n+1}` over the pairs
-    /// with a secant before and after the step (`v_n` the gap rate at the step's start).
-    fn gap_defect(&self, omega: f64) -> f64 {
-        let (mut sum, mut count) = (0.0f64, 0usize);
-        self.for_each_pair_before_and_after(|new, old| {
-            if let (Some(s_new), Some(s_old)) = (new.gap_secant, old.gap_secant) {
-                let v_old = old.state.gap_rate();
-                let d = (s_new - v_old - omega * (v_old - s_old)) / new.state.gap();
-                sum += d * d;
-                count += 1;
-            }
+        // The gaps: relative to the gap, over the pairs with a secant before and after the
+        // step (`v_n` the gap rate at the step's start).
+        let gaps = self.rms_over_pairs(|new, old| {
+            let (s_new, s_old) = (new.gap_secant?, old.gap_secant?);
+            let v_old = old.state.gap_rate();
+            Some(bdf2_defect(s_new, v_old, s_old, omega) / new.state.gap())
         });
-        if count == 0 {
-            0.0
-        } else {
-            (sum / count as f64).sqrt()
-        }
+        Some(bdf2_error_constant(omega) * dt * particles.max(cell).max(gaps))
     }
+}
+
+/// The defect `s_{n+1} - v_n - omega (v_n - s_n)` of a step against the quadratic through
+/// `x_{n-1}`, `x_n` with slope `v_n` (module docs), of a rate or a vector of rates.
+fn bdf2_defect<T>(s_new: T, v_old: T, s_old: T, omega: f64) -> T
+where
+    T: Copy + std::ops::Sub<Output = T> + std::ops::Mul<f64, Output = T>,
+{
+    s_new - v_old - (v_old - s_old) * omega
 }
